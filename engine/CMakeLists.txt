@@ -13,6 +13,7 @@ add_library(edmd_lib
   src/neighbour_list.cpp
   src/simulation.cpp
   src/statistics.cpp
+  src/checkpoint.cpp
   src/prepare.cpp
   src/run.cpp
   src/observers/scalars.cpp

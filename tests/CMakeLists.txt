@@ -33,3 +33,10 @@ edmd_add_test(observers_physics_test LABEL physics TIMEOUT 900)
 edmd_add_test(export_test)
 edmd_add_test(fuzz_regression_test)
 edmd_add_test(statistics_test)
+edmd_add_test(checkpoint_test)
+
+# Checkpoint/restart through the CLI with real signals: kill -9 at random moments and resume
+# (bit-identical), SIGTERM, corrupt/foreign checkpoints, a checkpoint that cannot be written,
+# determinism across concurrent jobs. Needs h5diff (hdf5-tools).
+add_test(NAME checkpoint_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_restart_test.sh $<TARGET_FILE:edmd>)
+set_tests_properties(checkpoint_restart PROPERTIES LABELS reliability TIMEOUT 600)

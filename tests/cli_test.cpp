@@ -138,11 +138,26 @@ TEST_F(Cli, TargetErrorStopsEarlyAndSaysSo) {
 }
 
 TEST_F(Cli, SigtermLeavesNoOutputAndExits143) {
-  const std::string cmd = std::string(EDMD_BINARY) + " run --nu 0.4 --e 0.9 --box 12,12,12 --relax 1000 "
-                          "--collisions-per-particle 1000 --quiet --out " + file("s.h5") + " & pid=$!; sleep 2; kill -TERM $pid; wait $pid";
-  const int st = std::system(("bash -c '" + cmd + "'").c_str());
-  EXPECT_EQ(WEXITSTATUS(st), 143);
-  EXPECT_TRUE(dir_is_empty());
+  // With checkpoints off the directory stays empty; with them on (the default) the only file
+  // is the checkpoint (resuming from it is tested in checkpoint_restart_test.sh).
+  for (const bool checkpoint : {false, true}) {
+    // With checkpoints: signal once the relaxation has begun (its first checkpoint exists).
+    const std::string wait = checkpoint ? "for i in $(seq 600); do [ -f " + file("s.h5.checkpoint") +
+                                              " ] && break; sleep 0.1; done; "
+                                        : "sleep 2; ";
+    const std::string cmd = std::string(EDMD_BINARY) + " run --nu 0.4 --e 0.9 --box 12,12,12 --relax 1000 "
+                            "--collisions-per-particle 1000 --quiet " +
+                            (checkpoint ? "--checkpoint-wall 0.01 " : "--no-checkpoint ") + "--out " + file("s.h5") +
+                            " & pid=$!; " + wait + "kill -TERM $pid; wait $pid";
+    const int st = std::system(("bash -c '" + cmd + "'").c_str());
+    EXPECT_EQ(WEXITSTATUS(st), 143);
+    if (!checkpoint) {
+      EXPECT_TRUE(dir_is_empty());
+    } else {
+      EXPECT_FALSE(std::filesystem::exists(file("s.h5")));
+      EXPECT_TRUE(std::filesystem::exists(file("s.h5.checkpoint")));
+    }
+  }
 }
 
 TEST_F(Cli, HelpDocumentsEveryOptionWithUnits) {

@@ -149,6 +149,17 @@ int main(int argc, char** argv) {
     for (const auto& q : edmd::observer_parameters()) desc += "\n  " + q.key + ": " + q.description;
     run->add_option("--observer-param", observer_params, desc);
   }
+  run->add_option("--checkpoint", rp.checkpoint_file,
+                  "checkpoint file (default OUT.checkpoint); the same command resumes from it, bit-identically, and "
+                  "it is removed when the run completes");
+  run->add_option("--checkpoint-wall", rp.checkpoint_wall,
+                  "write a checkpoint every this many wall-clock seconds (0 = not by wall time); one is also written on "
+                  "SIGINT/SIGTERM")->capture_default_str();
+  run->add_option("--checkpoint-strain", rp.checkpoint_strain,
+                  "write a checkpoint every this much strain gammadot t (time if unsheared; 0 = not by strain)")
+      ->capture_default_str();
+  bool no_checkpoint = false;
+  run->add_flag("--no-checkpoint", no_checkpoint, "no checkpoints at all (not even on a signal) and no resuming");
   bool quiet = false;
   run->add_flag("--quiet", quiet, "no progress lines on stderr");
 
@@ -198,6 +209,7 @@ int main(int argc, char** argv) {
       rp.box = {b[0], b[1], b[2]};
       if (run->count("--temperature")) rp.initial_temperature = temperature;
       rp.progress = !quiet;
+      rp.checkpoint = !no_checkpoint;
       for (const auto& kv : observer_params) {
         const auto eq = kv.find('=');
         double v = 0.0;

@@ -1,6 +1,7 @@
 #include "edmd/h5md_writer.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -47,6 +48,22 @@ int fsync_path(const std::filesystem::path& p, bool directory) {
   return err;
 }
 
+// Temporary files "<name>.tmp.<pid>" of writers that were killed (SIGKILL, power loss): their
+// process no longer exists. Those of live processes (a concurrent writer) are left alone.
+void remove_stale_temporaries(const std::filesystem::path& final_path) {
+  std::error_code ec;
+  const auto dir = final_path.parent_path().empty() ? std::filesystem::path(".") : final_path.parent_path();
+  const std::string prefix = final_path.filename().string() + ".tmp.";
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string f = entry.path().filename().string();
+    if (f.size() <= prefix.size() || f.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string pid_text = f.substr(prefix.size());
+    if (pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+    const auto pid = static_cast<pid_t>(std::stol(pid_text));
+    if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) std::filesystem::remove(entry.path(), ec);
+  }
+}
+
 std::filesystem::path directory_of(const std::filesystem::path& p) {
   auto dir = p.parent_path();
   return dir.empty() ? std::filesystem::path(".") : dir;
@@ -84,6 +101,7 @@ H5Writer::H5Writer(std::filesystem::path final_path) : final_path_(std::move(fin
 
   temp_path_ = final_path_;
   temp_path_ += ".tmp." + std::to_string(::getpid());
+  remove_stale_temporaries(final_path_);
 
   impl_ = std::make_unique<Impl>();  // before the file exists, so that nothing can leak it
   // Created by hand first because HDF5 hides errno: "Permission denied" is the message the

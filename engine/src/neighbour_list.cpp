@@ -1,5 +1,6 @@
 #include "edmd/neighbour_list.hpp"
 
+#include "edmd/checkpoint.hpp"
 #include "edmd/memory_hint.hpp"
 
 #include <algorithm>
@@ -168,6 +169,62 @@ void CentreGrid::remove(std::uint32_t c, std::uint32_t i) noexcept {
     }
     return;
   }
+}
+
+void NeighbourTable::save(ckpt::Writer& w, const std::string& prefix) const {
+  w.put(prefix + "pool", pool_);
+  w.put(prefix + "head", head_);
+  w.value(prefix + "live", static_cast<std::uint64_t>(live_));
+  std::vector<std::uint32_t> count, flat;
+  for (const auto& f : free_) {
+    count.push_back(static_cast<std::uint32_t>(f.size()));
+    flat.insert(flat.end(), f.begin(), f.end());
+  }
+  w.put(prefix + "free_count", count);
+  w.put(prefix + "free", flat);
+}
+
+void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std::size_t n) {
+  auto pool = r.get<std::uint32_t>(prefix + "pool");
+  auto head = r.get<std::uint32_t>(prefix + "head");
+  const auto count = r.get<std::uint32_t>(prefix + "free_count");
+  const auto flat = r.get<std::uint32_t>(prefix + "free");
+  std::size_t total = 0;
+  for (auto c : count) total += c;
+  bool ok = head.size() == n && pool.size() >= kPad && total == flat.size();
+  for (std::size_t i = 0; ok && i < head.size(); ++i) ok = head[i] < pool.size() - kPad;
+  for (std::size_t i = 0; ok && i < flat.size(); ++i) ok = flat[i] < pool.size() - kPad;
+  if (!ok) throw IoError(r.source() + ": checkpoint neighbour lists do not fit this system");
+  pool_.reserve(pool.size() + pool.size() / 16);
+  advise_huge_pages(pool_);
+  pool_.assign(pool.begin(), pool.end());
+  head_.assign(head.begin(), head.end());
+  live_ = r.value<std::uint64_t>(prefix + "live");
+  free_.assign(count.size(), {});
+  std::size_t at = 0;
+  for (std::size_t c = 0; c < count.size(); ++c) {
+    free_[c].assign(flat.begin() + static_cast<std::ptrdiff_t>(at), flat.begin() + static_cast<std::ptrdiff_t>(at + count[c]));
+    at += count[c];
+  }
+}
+
+void CentreGrid::save(ckpt::Writer& w, const std::string& prefix) const {
+  w.put(prefix + "blocks", b_);
+  w.put(prefix + "free", free_);
+  const std::uint32_t shape[] = {ncells_, words_, small_ ? 1u : 0u};
+  w.put(prefix + "shape", shape, 3);
+}
+
+void CentreGrid::load(const ckpt::Reader& r, const std::string& prefix) {
+  auto b = r.get<std::uint32_t>(prefix + "blocks");
+  auto f = r.get<std::uint32_t>(prefix + "free");
+  const auto shape = r.get<std::uint32_t>(prefix + "shape");
+  if (shape.size() != 3 || shape[0] != ncells_ || shape[1] != words_ || b.size() % words_ != 0 ||
+      b.size() < static_cast<std::size_t>(ncells_) * words_)
+    throw IoError(r.source() + ": checkpoint shell grid does not fit this system");
+  b_.assign(b.begin(), b.end());
+  free_.assign(f.begin(), f.end());
+  small_ = shape[2] != 0;
 }
 
 }  // namespace edmd

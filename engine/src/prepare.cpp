@@ -54,7 +54,8 @@ void impose_shear_flow(const Box& box, std::vector<Particle>& p, double T0, Rng&
 }
 
 std::vector<Particle> compress_lubachevsky_stillinger(const Box& box_in, std::size_t n, Rng& rng,
-                                                      double growth_rate, CompressionStats* stats) {
+                                                      double growth_rate, CompressionStats* stats,
+                                                      const std::function<void()>& between_stages) {
   if (!(growth_rate > 0.0)) throw InputError(fmt::format("compression rate {} must be > 0", growth_rate));
   Box box = box_in;
   box.shear_rate = 0.0;
@@ -86,6 +87,7 @@ std::vector<Particle> compress_lubachevsky_stillinger(const Box& box_in, std::si
       stats->time = sim.time();
     }
     if (stage == left) break;
+    if (between_stages) between_stages();
     rescale(box, sim.mutable_particles(), 1.0);
     sim.reinitialise();
   }

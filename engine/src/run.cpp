@@ -5,8 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <memory>
 #include <numbers>
+#include <optional>
+#include <sstream>
 
+#include "edmd/checkpoint.hpp"
 #include "edmd/error.hpp"
 #include "edmd/h5md_reader.hpp"
 #include "edmd/h5md_writer.hpp"
@@ -207,6 +211,11 @@ void validate(const RunParams& p) {
   if (!(std::isfinite(p.sample_interval) && p.sample_interval >= 0.0))
     throw InputError(fmt::format("--sample-interval {} must be >= 0", p.sample_interval));
   if (p.out.empty()) throw InputError("--out is required");
+  if (!(std::isfinite(p.checkpoint_wall) && p.checkpoint_wall >= 0.0))
+    throw InputError(fmt::format("--checkpoint-wall {} must be >= 0 (seconds)", p.checkpoint_wall));
+  if (!(std::isfinite(p.checkpoint_strain) && p.checkpoint_strain >= 0.0))
+    throw InputError(fmt::format("--checkpoint-strain {} must be >= 0", p.checkpoint_strain));
+  if (p.checkpoint && checkpoint_path(p) == p.out) throw InputError("--checkpoint must differ from --out");
   for (std::size_t k = 0; k < p.observe.size(); ++k) {
     const auto& name = p.observe[k];
     bool known = false;
@@ -234,143 +243,306 @@ void validate(const RunParams& p) {
   }
 }
 
+std::string run_fingerprint(const RunParams& p) {
+  // "option=value;..." with hex floats: exact, so two runs agree here only if identical.
+  std::string f = fmt::format(
+      "engine={};--nu={:a};--e={:a};--box={:a},{:a},{:a};--shear-rate={:a};--seed={};--relax={:a};"
+      "--collisions-per-particle={:a};--from={};--temperature={};--compression-rate={:a};--tc-time={:a};"
+      "--batches={};--sample-interval={:a};--target-error={:a};--block-collisions-per-particle={:a};--observe=",
+      git_version(), p.nu, p.restitution, p.box[0], p.box[1], p.box[2], p.shear_rate, p.seed, p.relax,
+      p.collisions_per_particle, p.from, p.initial_temperature ? fmt::format("{:a}", *p.initial_temperature) : "default",
+      p.compression_rate, p.tc_time, p.batches, p.sample_interval, p.target_error, p.block_collisions_per_particle);
+  for (std::size_t k = 0; k < p.observe.size(); ++k) f += (k ? "," : "") + p.observe[k];
+  f += ";--observer-param=";
+  for (const auto& [k, v] : p.observer_options) f += fmt::format("{}:{:a},", k, v);
+  return f;
+}
+
+std::string checkpoint_path(const RunParams& p) {
+  return p.checkpoint_file.empty() ? p.out + ".checkpoint" : p.checkpoint_file;
+}
+
+namespace {
+
+// The options in which two fingerprints differ (for the warning).
+std::string differences(const std::string& theirs, const std::string& ours) {
+  auto fields = [](const std::string& f) {
+    std::map<std::string, std::string> m;
+    std::stringstream ss(f);
+    std::string item;
+    while (std::getline(ss, item, ';')) {
+      const auto eq = item.find('=');
+      m[item.substr(0, eq)] = eq == std::string::npos ? "" : item.substr(eq + 1);
+    }
+    return m;
+  };
+  const auto a = fields(theirs), b = fields(ours);
+  std::string out;
+  for (const auto& [k, v] : b) {
+    const auto it = a.find(k);
+    if (it == a.end() || it->second != v) out += (out.empty() ? "" : ", ") + k;
+  }
+  return out.empty() ? "format" : out;
+}
+
+enum class Phase : std::uint32_t { relax = 1, production = 2 };
+
+// When to write checkpoints, and writing them.
+class Checkpointer {
+ public:
+  Checkpointer(const RunParams& p, double time_unit)
+      : on_(p.checkpoint), path_(checkpoint_path(p)), wall_(p.checkpoint_wall), strain_(p.checkpoint_strain),
+        unit_(time_unit), last_wall_(Clock::now()) {}
+  bool on() const noexcept { return on_; }
+  const std::string& path() const noexcept { return path_; }
+  void start(double t) { last_t_ = t; }
+  bool due(double t) const {
+    if (!on_) return false;
+    if (wall_ > 0.0 && seconds_since(last_wall_) >= wall_) return true;
+    return strain_ > 0.0 && (t - last_t_) / unit_ >= strain_;
+  }
+  void write(const ckpt::Writer& w, double t) {
+    ckpt::write_file(path_, w);
+    last_wall_ = Clock::now();
+    last_t_ = t;
+  }
+  void remove() const {
+    if (!on_) return;
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+    std::filesystem::remove(path_ + ".tmp", ec);
+  }
+
+ private:
+  bool on_;
+  std::string path_;
+  double wall_, strain_, unit_;
+  Clock::time_point last_wall_;
+  double last_t_ = 0.0;
+};
+
+}  // namespace
+
 RunOutcome execute_run(const RunParams& p) {
   validate(p);
   const Box box{p.box, p.shear_rate};
   // The writer is opened first so that an unwritable destination fails before any work.
   io::H5Writer w(p.out);
+  const double time_unit = p.sheared() ? 1.0 / p.shear_rate : 1.0;
+  Checkpointer ck(p, time_unit);
+  const std::string fingerprint = run_fingerprint(p);
+  std::optional<ckpt::Reader> resume;
+  if (ck.on() && std::filesystem::exists(ck.path())) {
+    auto r = ckpt::read_file(ck.path());  // a corrupt checkpoint is an error, never silently redone
+    const std::string theirs = r.string("fingerprint");
+    if (theirs == fingerprint) {
+      resume.emplace(std::move(r));
+    } else {
+      fmt::print(stderr, "edmd: warning: ignoring checkpoint {}: written for other parameters (differ in {}); starting afresh\n",
+                 ck.path(), differences(theirs, fingerprint));
+    }
+  }
   Rng rng(p.seed);
   const auto t_all = Clock::now();
-
-  Start start;
-  std::uint64_t compression_collisions = 0;
   const double T0 = p.initial_temperature.value_or(p.sheared() ? 100.0 : 1.0);
-  if (!p.from.empty()) {
-    start = read_start(p.from, box);
-    if (p.nu > 0.0 && particle_count(box, p.nu) != start.particles.size())
-      throw InputError(fmt::format("--nu {} gives N = {} but --from {} holds N = {}", p.nu, particle_count(box, p.nu),
-                                   p.from, start.particles.size()));
-  } else {
-    const std::size_t n = particle_count(box, p.nu);
-    CompressionStats cs;
-    start.particles = compress_lubachevsky_stillinger(box, n, rng, p.compression_rate, &cs);
-    compression_collisions = cs.collisions;
-    impose_shear_flow(box, start.particles, T0, rng);
-  }
-  const std::size_t n = start.particles.size();
-  const double nu_actual = static_cast<double>(n) * std::numbers::pi / 6.0 / box.volume();
 
-  Simulation sim(box, std::move(start.particles), DynamicsParams{.restitution = p.restitution, .tc_time = p.tc_time},
-                 start.time, start.delta);
-  const double time_unit = p.sheared() ? 1.0 / p.shear_rate : 1.0;
+  // The run's state beyond the simulation and the observers: everything a checkpoint holds.
+  struct Control {
+    Phase phase = Phase::relax;
+    std::uint64_t compression_collisions = 0;
+    double seg_end = 0.0;  // absolute end of the current relaxation segment
+    Stationarity st;
+    EventCounts c0, c_relaxed;
+    double rate = 0.0, dt_sample = 0.0, t_prod0 = 0.0, worst_error = 0.0;
+    std::uint64_t per_block = 0, done = 0;
+    double wall_production = 0.0, wall_total = 0.0;  // spent by earlier processes of this run
+  } ctl;
+
+  std::unique_ptr<Simulation> sim;
+  if (resume) {
+    ctl = resume->value<Control>("control");
+    sim = Simulation::load(box, *resume, "sim/");
+    std::istringstream rs(resume->string("rng"));
+    rs >> rng.engine();
+    fmt::print(stderr, "edmd: resuming from checkpoint {} ({}, time {:.6g}, {} collisions)\n", ck.path(),
+                 ctl.phase == Phase::relax ? "relaxation" : "production", sim->time(), sim->counts().collisions);
+  } else {
+    Start start;
+    if (!p.from.empty()) {
+      start = read_start(p.from, box);
+      if (p.nu > 0.0 && particle_count(box, p.nu) != start.particles.size())
+        throw InputError(fmt::format("--nu {} gives N = {} but --from {} holds N = {}", p.nu,
+                                     particle_count(box, p.nu), p.from, start.particles.size()));
+    } else {
+      const std::size_t n = particle_count(box, p.nu);
+      CompressionStats cs;
+      start.particles = compress_lubachevsky_stillinger(box, n, rng, p.compression_rate, &cs, throw_if_interrupted);
+      ctl.compression_collisions = cs.collisions;
+      impose_shear_flow(box, start.particles, T0, rng);
+    }
+    throw_if_interrupted();
+    sim = std::make_unique<Simulation>(box, std::move(start.particles),
+                                       DynamicsParams{.restitution = p.restitution, .tc_time = p.tc_time}, start.time,
+                                       start.delta);
+  }
+  const std::size_t n = sim->size();
+  const double nu_actual = static_cast<double>(n) * std::numbers::pi / 6.0 / box.volume();
 
   // Relaxation, recording the transient (T and stress against strain) at 200 points per relax.
   const double t_relax = p.relax * time_unit;
   const double relax_dt = t_relax > 0.0 ? t_relax / 200.0 : kNever;
-  ScalarsObserver transient(box, n, sim.time(), 0, 1);
-  sim.add_collision_observer(&transient);
-  sim.add_sample_observer(&transient);
-  sim.set_sample_interval(relax_dt);
-  const EventCounts c0 = sim.counts();
-  auto relax_for = [&](double duration, const char* phase) {
-    Progress prog(p.progress, phase);
-    const double t_begin = sim.time(), t_end = sim.time() + duration;
-    while (sim.time() < t_end) {
-      throw_if_interrupted();
-      sim.run(StopCondition{.time = t_end, .collisions = 20 * n + 1000});
-      prog.update((sim.time() - t_begin) / duration, sim.counts().collisions - c0.collisions,
-                  (sim.time() - t_begin) / time_unit);
-    }
+  ScalarsObserver transient(box, n, sim->time(), 0, 1);
+  if (resume) transient.load_state(*resume, "transient/");
+  ScalarsObserver* scalars_ptr = nullptr;
+  std::vector<std::unique_ptr<MeasurementObserver>> extra;
+
+  // Wall time of this process in production (earlier processes' share is in ctl).
+  std::optional<Clock::time_point> wall0;
+  auto production_wall = [&] { return ctl.wall_production + (wall0 ? seconds_since(*wall0) : 0.0); };
+  auto save = [&](Phase phase) {
+    ckpt::Writer cw;
+    cw.string("fingerprint", fingerprint);
+    ctl.phase = phase;
+    Control c = ctl;
+    c.wall_total += seconds_since(t_all);
+    c.wall_production = production_wall();
+    cw.value("control", c);
+    sim->save(cw, "sim/");
+    std::ostringstream rs;
+    rs << rng.engine();
+    cw.string("rng", rs.str());
+    transient.save_state(cw, "transient/");
+    if (scalars_ptr) scalars_ptr->save_state(cw, "scalars/");
+    for (std::size_t k = 0; k < extra.size(); ++k) extra[k]->save_state(cw, "observer/" + p.observe[k] + "/");
+    ck.write(cw, sim->time());
   };
-  if (t_relax > 0.0) relax_for(t_relax, "relax");
-  // Stationarity: the mean temperature of the last quarter of the transient must agree with that
-  // of the quarter before, within 3 standard errors plus 1%; otherwise relax further (up to 4
-  // times half the relaxation) and say so.
-  Stationarity st;
-  if (t_relax > 0.0) {
-    st = stationarity(transient);
-    while (!st.passed && st.extensions < 4) {
-      relax_for(0.5 * t_relax, "relax (extended: not yet stationary)");
-      const int ext = st.extensions + 1;
-      st = stationarity(transient);
-      st.extensions = ext;
+  // After every chunk: a checkpoint when one is due, and always on a signal.
+  auto chunk_done = [&](Phase phase) {
+    const int sig = g_interrupt.load(std::memory_order_relaxed);
+    if (ck.on() && (sig != 0 || ck.due(sim->time()))) save(phase);
+    if (sig != 0)
+      throw Interrupted(ck.on() ? fmt::format("interrupted by signal {}: no output written; checkpoint in {} "
+                                              "(the same command resumes from it)",
+                                              sig, ck.path())
+                                : fmt::format("interrupted by signal {}: no output written", sig),
+                        sig);
+  };
+  ck.start(sim->time());
+
+  if (ctl.phase == Phase::relax) {
+    sim->add_collision_observer(&transient);
+    sim->add_sample_observer(&transient);
+    if (!resume) {
+      sim->set_sample_interval(relax_dt);
+      ctl.c0 = sim->counts();
+      ctl.seg_end = sim->time() + t_relax;
     }
-    if (!st.passed && p.progress)
-      fmt::print(stderr, "edmd: warning: the transient is not stationary after {} extensions (T {:.6g} -> {:.6g})\n",
-                 st.extensions, st.previous, st.last);
+    // Relaxation in segments: the main one, then extensions of half the relaxation (at most 4)
+    // while the stationarity test fails: the mean temperature of the last quarter of the
+    // transient must agree with that of the quarter before within 3 standard errors plus 1%.
+    if (t_relax > 0.0) {
+      Progress prog(p.progress, ctl.st.extensions == 0 ? "relax" : "relax (extended: not yet stationary)");
+      for (;;) {
+        const double seg_begin = ctl.seg_end - (ctl.st.extensions == 0 ? 1.0 : 0.5) * t_relax;
+        while (sim->time() < ctl.seg_end) {
+          sim->run(StopCondition{.time = ctl.seg_end, .collisions = 20 * n + 1000});
+          chunk_done(Phase::relax);
+          prog.update((sim->time() - seg_begin) / (ctl.seg_end - seg_begin), sim->counts().collisions - ctl.c0.collisions,
+                      (sim->time() - seg_begin) / time_unit);
+        }
+        const int ext = ctl.st.extensions;
+        ctl.st = stationarity(transient);
+        ctl.st.extensions = ext;
+        if (ctl.st.passed || ext >= 4) break;
+        ctl.st.extensions = ext + 1;
+        ctl.seg_end = sim->time() + 0.5 * t_relax;
+        prog = Progress(p.progress, "relax (extended: not yet stationary)");
+      }
+      if (!ctl.st.passed && p.progress)
+        fmt::print(stderr, "edmd: warning: the transient is not stationary after {} extensions (T {:.6g} -> {:.6g})\n",
+                   ctl.st.extensions, ctl.st.previous, ctl.st.last);
+    }
+    sim->clear_observers();
+    // Rate of the relaxed state: the last 10% of the transient, or a short probe when there is none.
+    {
+      const auto& sums = transient.sums();
+      const std::size_t nb = sums.blocks();
+      double coll = 0.0, dur = 0.0;
+      for (std::size_t b = nb - std::min<std::size_t>(nb, 20); b < nb; ++b) {
+        coll += sums.block(b)[ScalarsObserver::kCollisions];
+        dur += sums.block(b)[ScalarsObserver::kTime];
+      }
+      if (coll < static_cast<double>(n)) {
+        const double t = sim->time();
+        const std::uint64_t c = sim->counts().collisions;
+        sim->set_sample_interval(kNever);
+        sim->run(StopCondition{.collisions = n});
+        coll = static_cast<double>(sim->counts().collisions - c);
+        dur = sim->time() - t;
+      }
+      ctl.rate = coll / dur;
+    }
+    ctl.c_relaxed = sim->counts();
   }
-  sim.clear_observers();
-  // Rate of the relaxed state: the last 10% of the transient, or a short probe when there is none.
-  double rate = 0.0;
-  {
-    const auto& s = transient.sums();
-    const std::size_t nb = s.blocks();
-    double coll = 0.0, dur = 0.0;
-    for (std::size_t b = nb - std::min<std::size_t>(nb, 20); b < nb; ++b) {
-      coll += s.block(b)[ScalarsObserver::kCollisions];
-      dur += s.block(b)[ScalarsObserver::kTime];
-    }
-    if (coll < static_cast<double>(n)) {
-      const double t = sim.time();
-      const std::uint64_t c = sim.counts().collisions;
-      sim.set_sample_interval(kNever);
-      sim.run(StopCondition{.collisions = n});
-      coll = static_cast<double>(sim.counts().collisions - c);
-      dur = sim.time() - t;
-    }
-    rate = coll / dur;
-  }
-  const EventCounts c_relaxed = sim.counts();
 
   // Production: C N / 2 collisions in `batches` blocks; or, with a target error, blocks of
   // block_collisions_per_particle until the relative errors are reached (C N / 2 at most).
   const auto total = static_cast<std::uint64_t>(std::ceil(p.collisions_per_particle * static_cast<double>(n) / 2.0));
-  const std::uint64_t per_block =
-      p.target_error > 0.0
-          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(p.block_collisions_per_particle *
-                                                                             static_cast<double>(n) / 2.0)))
-          : std::max<std::uint64_t>(1, (total + p.batches - 1) / p.batches);
-  const double dt_sample =
-      p.sample_interval > 0.0 ? p.sample_interval : static_cast<double>(per_block) / rate / 20.0;
-  ScalarsObserver scalars(box, n, sim.time(), per_block);
-  sim.add_collision_observer(&scalars);
-  sim.add_sample_observer(&scalars);
-  sim.set_sample_interval(dt_sample);
-  const ObserverContext ctx{box, n, p.restitution, sim.time(), per_block, dt_sample, p.observer_options};
-  std::vector<std::unique_ptr<MeasurementObserver>> extra;
-  for (const auto& name : p.observe) {
-    extra.push_back(make_observer(name, ctx));
-    if (extra.back()->wants_collisions()) sim.add_collision_observer(extra.back().get());
-    if (extra.back()->wants_samples()) sim.add_sample_observer(extra.back().get());
+  if (ctl.phase == Phase::relax) {
+    ctl.per_block =
+        p.target_error > 0.0
+            ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(p.block_collisions_per_particle *
+                                                                               static_cast<double>(n) / 2.0)))
+            : std::max<std::uint64_t>(1, (total + p.batches - 1) / p.batches);
+    ctl.dt_sample =
+        p.sample_interval > 0.0 ? p.sample_interval : static_cast<double>(ctl.per_block) / ctl.rate / 20.0;
+    sim->set_sample_interval(ctl.dt_sample);
+    ctl.t_prod0 = sim->time();
+    ctl.phase = Phase::production;
   }
-  const double t_prod0 = sim.time();
-  const auto wall0 = Clock::now();
+  const std::uint64_t per_block = ctl.per_block;
+  const double dt_sample = ctl.dt_sample;
+  const double t_prod0 = ctl.t_prod0;
+  ScalarsObserver scalars(box, n, t_prod0, per_block);
+  const ObserverContext ctx{box, n, p.restitution, t_prod0, per_block, dt_sample, p.observer_options};
+  for (const auto& name : p.observe) extra.push_back(make_observer(name, ctx));
+  if (resume && resume->value<Control>("control").phase == Phase::production) {
+    scalars.load_state(*resume, "scalars/");
+    for (std::size_t k = 0; k < extra.size(); ++k) extra[k]->load_state(*resume, "observer/" + p.observe[k] + "/");
+  }
+  scalars_ptr = &scalars;
+  sim->add_collision_observer(&scalars);
+  sim->add_sample_observer(&scalars);
+  for (auto& o : extra) {
+    if (o->wants_collisions()) sim->add_collision_observer(o.get());
+    if (o->wants_samples()) sim->add_sample_observer(o.get());
+  }
+  wall0 = Clock::now();
   std::string stopped_on = "length";
-  double worst_error = 0.0;
   {
     Progress prog(p.progress, "production");
-    std::uint64_t done = 0;
-    while (done < total) {
-      throw_if_interrupted();
-      const std::uint64_t chunk = std::min<std::uint64_t>(total - done, p.target_error > 0.0 ? per_block : 20 * n + 1000);
-      sim.run(StopCondition{.collisions = chunk});
-      done += chunk;
-      prog.update(static_cast<double>(done) / static_cast<double>(total), done, (sim.time() - t_prod0) / time_unit);
-      if (p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks) {
-        worst_error = worst_relative_error(scalars, p);
-        if (worst_error <= p.target_error) {
-          stopped_on = "target_error";
-          break;
-        }
+    while (ctl.done < total) {
+      const std::uint64_t chunk =
+          std::min<std::uint64_t>(total - ctl.done, p.target_error > 0.0 ? per_block : 20 * n + 1000);
+      sim->run(StopCondition{.collisions = chunk});
+      ctl.done += chunk;
+      const bool stop_on_error = p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks &&
+                                 (ctl.worst_error = worst_relative_error(scalars, p)) <= p.target_error;
+      if (stop_on_error) {
+        stopped_on = "target_error";
+        break;
       }
+      if (ctl.done < total) chunk_done(Phase::production);
+      prog.update(static_cast<double>(ctl.done) / static_cast<double>(total), ctl.done,
+                  (sim->time() - t_prod0) / time_unit);
     }
   }
-  const double wall = seconds_since(wall0);
-  scalars.finish(sim.time());
-  for (auto& o : extra) o->finish(sim.time());
-  sim.clear_observers();
-  sim.synchronise();
-  const EventCounts c_prod = minus(sim.counts(), c_relaxed);
+  const double wall = production_wall();
+  scalars.finish(sim->time());
+  for (auto& o : extra) o->finish(sim->time());
+  sim->clear_observers();
+  sim->synchronise();
+  const EventCounts c_prod = minus(sim->counts(), ctl.c_relaxed);
 
   // Output.
   w.write_h5md_header(git_version());
@@ -407,7 +579,7 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(par, "units", std::string("reduced: sigma = m = 1; time in 1/gammadot (sheared) or sigma sqrt(m/T0) (unsheared)"));
 
   const std::string pa = "/particles/all";
-  const auto& ps = sim.particles();
+  const auto& ps = sim->particles();
   std::vector<double> pos(3 * n), vel(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     pos[3 * i] = ps[i].x;
@@ -418,19 +590,19 @@ RunOutcome execute_run(const RunParams& p) {
     vel[3 * i + 2] = ps[i].vz;
   }
   w.write(pa + "/position/value", pos, {1, n, 3});
-  w.write(pa + "/position/step", std::vector<std::int64_t>{static_cast<std::int64_t>(sim.counts().collisions)}, {1});
-  w.write(pa + "/position/time", std::vector<double>{sim.time()}, {1});
+  w.write(pa + "/position/step", std::vector<std::int64_t>{static_cast<std::int64_t>(sim->counts().collisions)}, {1});
+  w.write(pa + "/position/time", std::vector<double>{sim->time()}, {1});
   w.write(pa + "/velocity/value", vel, {1, n, 3});
-  w.write(pa + "/velocity/step", std::vector<std::int64_t>{static_cast<std::int64_t>(sim.counts().collisions)}, {1});
-  w.write(pa + "/velocity/time", std::vector<double>{sim.time()}, {1});
+  w.write(pa + "/velocity/step", std::vector<std::int64_t>{static_cast<std::int64_t>(sim->counts().collisions)}, {1});
+  w.write(pa + "/velocity/time", std::vector<double>{sim->time()}, {1});
   w.create_group(pa + "/box");
   w.set_attr(pa + "/box", "dimension", std::int64_t{3});
   w.set_attr(pa + "/box", "boundary", std::string(p.sheared() ? "periodic periodic lees-edwards" : "periodic periodic periodic"));
   w.set_attr(pa + "/box", "edges", std::vector<double>{p.box[0], p.box[1], p.box[2]});
   w.set_attr(pa + "/box", "origin", std::vector<double>{0.0, 0.0, -0.5 * p.box[2]});
-  w.set_attr(pa + "/box", "lees_edwards_offset", sim.delta());
+  w.set_attr(pa + "/box", "lees_edwards_offset", sim->delta());
   w.set_attr(pa + "/box", "shear_rate", p.shear_rate);
-  w.set_attr(pa + "/box", "time", sim.time());
+  w.set_attr(pa + "/box", "time", sim->time());
 
   transient.write(w, "/observables/relaxation", false);
   scalars.write(w, "/observables", true);
@@ -438,30 +610,31 @@ RunOutcome execute_run(const RunParams& p) {
 
   const std::string dg = "/diagnostics";
   write_counts(w, dg + "/production", c_prod);
-  write_counts(w, dg + "/relaxation", minus(c_relaxed, c0));
-  w.set_attr(dg, "compression_collisions", static_cast<std::int64_t>(compression_collisions));
+  write_counts(w, dg + "/relaxation", minus(ctl.c_relaxed, ctl.c0));
+  w.set_attr(dg, "compression_collisions", static_cast<std::int64_t>(ctl.compression_collisions));
   w.set_attr(dg, "production_stopped_on", stopped_on);
-  w.set_attr(dg, "production_worst_relative_error", worst_error);
+  w.set_attr(dg, "production_worst_relative_error", ctl.worst_error);
   w.create_group(dg + "/stationarity");
-  w.set_attr(dg + "/stationarity", "tested", static_cast<std::int64_t>(st.tested));
-  w.set_attr(dg + "/stationarity", "passed", static_cast<std::int64_t>(st.passed));
-  w.set_attr(dg + "/stationarity", "extensions", static_cast<std::int64_t>(st.extensions));
-  w.set_attr(dg + "/stationarity", "temperature_third_quarter", st.previous);
-  w.set_attr(dg + "/stationarity", "temperature_last_quarter", st.last);
-  w.set_attr(dg + "/stationarity", "difference_error", st.error);
+  w.set_attr(dg + "/stationarity", "tested", static_cast<std::int64_t>(ctl.st.tested));
+  w.set_attr(dg + "/stationarity", "passed", static_cast<std::int64_t>(ctl.st.passed));
+  w.set_attr(dg + "/stationarity", "extensions", static_cast<std::int64_t>(ctl.st.extensions));
+  w.set_attr(dg + "/stationarity", "temperature_third_quarter", ctl.st.previous);
+  w.set_attr(dg + "/stationarity", "temperature_last_quarter", ctl.st.last);
+  w.set_attr(dg + "/stationarity", "difference_error", ctl.st.error);
   w.set_attr(dg + "/stationarity", "rule", std::string("|T_last - T_third| <= 3 err + 0.01 T_last over the transient's last two quarters"));
-  w.write_scalar("/results/stationary", st.passed ? 1.0 : 0.0);
+  w.write_scalar("/results/stationary", ctl.st.passed ? 1.0 : 0.0);
   w.set_attr("/results/stationary", "error", 0.0);
   w.set_attr("/results/stationary", "batches", std::int64_t{0});
   w.set_attr("/results/stationary", "batch_autocorrelation", 0.0);
   w.set_attr("/results/stationary", "unit", std::string("1"));
   w.set_attr("/results/stationary", "description", std::string("1 if the relaxation passed the stationarity test"));
-  w.set_attr(dg, "production_time", sim.time() - t_prod0);
+  w.set_attr(dg, "production_time", sim->time() - t_prod0);
   w.set_attr(dg, "production_wall_seconds", wall);
-  w.set_attr(dg, "total_wall_seconds", seconds_since(t_all));
+  w.set_attr(dg, "total_wall_seconds", ctl.wall_total + seconds_since(t_all));
   w.set_attr(dg, "collisions_per_second", static_cast<double>(c_prod.collisions) / wall);
-  w.set_attr(dg, "engine_memory_bytes", static_cast<std::int64_t>(sim.memory_bytes()));
+  w.set_attr(dg, "engine_memory_bytes", static_cast<std::int64_t>(sim->memory_bytes()));
   w.commit();
+  ck.remove();
 
   RunOutcome o;
   o.n = n;

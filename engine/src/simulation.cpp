@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <numbers>
 
+#include "edmd/checkpoint.hpp"
 #include "edmd/error.hpp"
 #include "edmd/memory_hint.hpp"
 #include "edmd/pair_kernel.hpp"
@@ -651,6 +652,74 @@ void Simulation::rebase_clock() {
   t_stop_ -= t0;
   t_origin_ += t0;
   now_ = 0.0;
+}
+
+void Simulation::save(ckpt::Writer& w, const std::string& prefix) const {
+  w.put(prefix + "particles", p_);
+  w.put(prefix + "predictions", pred_);
+  w.put(prefix + "centres", centre_);
+  w.put(prefix + "last_collision", last_collision_);
+  nl_.save(w, prefix + "lists/");
+  grid_.save(w, prefix + "grid/");
+  calendar_.save(w, prefix + "calendar/");
+  w.value(prefix + "params", params_);
+  w.value(prefix + "tuning", tuning_);
+  w.value(prefix + "counts", counts_);
+  const double times[] = {skin_,        range_,      range2_,   lifetime_, frame_period_,    frame_time_,
+                          frame_shift_, t_origin_,   now_,      le_.base(), t_frame_,        t_sample_,
+                          t_stop_,      sample_interval_, progress_time_};
+  w.put(prefix + "clocks", times, std::size(times));
+  const std::uint64_t ints[] = {frame_index_, frame_lives_, stop_collisions_, progress_events_, last_candidates_};
+  w.put(prefix + "integers", ints, std::size(ints));
+}
+
+std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader& r, const std::string& prefix) {
+  auto particles = r.get<Particle>(prefix + "particles");
+  const auto params = r.value<DynamicsParams>(prefix + "params");
+  const std::size_t n = particles.size();
+  auto sim = std::make_unique<Simulation>(box, particles, params);
+  Simulation& s = *sim;
+  s.tuning_ = r.value<EngineTuning>(prefix + "tuning");
+  s.configure_lists();
+  auto fit = [&](auto&& v, std::size_t want, const char* what) {
+    if (v.size() != want) throw IoError(fmt::format("{}: checkpoint {} do not fit {} particles", r.source(), what, n));
+    return std::move(v);
+  };
+  std::copy(particles.begin(), particles.end(), s.p_.begin());
+  const auto pred = fit(r.get<Prediction>(prefix + "predictions"), n, "predictions");
+  std::copy(pred.begin(), pred.end(), s.pred_.begin());
+  const auto centres = fit(r.get<Centre>(prefix + "centres"), n, "list centres");
+  std::copy(centres.begin(), centres.end(), s.centre_.begin());
+  s.last_collision_ = r.get<double>(prefix + "last_collision");
+  if (!s.last_collision_.empty()) (void)fit(std::vector<double>(s.last_collision_), n, "collision times");
+  s.nl_.load(r, prefix + "lists/", n);
+  s.grid_.load(r, prefix + "grid/");
+  s.calendar_.load(r, prefix + "calendar/", static_cast<std::uint32_t>(n + 1));
+  s.params_ = params;
+  s.counts_ = r.value<EventCounts>(prefix + "counts");
+  const auto times = fit(r.get<double>(prefix + "clocks"), 15, "clocks");
+  s.skin_ = times[0];
+  s.range_ = times[1];
+  s.range2_ = times[2];
+  s.lifetime_ = times[3];
+  s.frame_period_ = times[4];
+  s.frame_time_ = times[5];
+  s.frame_shift_ = times[6];
+  s.t_origin_ = times[7];
+  s.now_ = times[8];
+  s.le_ = LeesEdwardsOffset(box, box.shear_rate != 0.0 ? times[9] : 0.0);
+  s.t_frame_ = times[10];
+  s.t_sample_ = times[11];
+  s.t_stop_ = times[12];
+  s.sample_interval_ = times[13];
+  s.progress_time_ = times[14];
+  const auto ints = fit(r.get<std::uint64_t>(prefix + "integers"), 5, "counters");
+  s.frame_index_ = static_cast<std::uint32_t>(ints[0]);
+  s.frame_lives_ = static_cast<std::uint32_t>(ints[1]);
+  s.stop_collisions_ = ints[2];
+  s.progress_events_ = ints[3];
+  s.last_candidates_ = static_cast<std::uint32_t>(ints[4]);
+  return sim;
 }
 
 }  // namespace edmd

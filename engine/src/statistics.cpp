@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "edmd/checkpoint.hpp"
+#include "edmd/error.hpp"
 
 namespace edmd {
 
@@ -68,6 +72,20 @@ std::vector<double> BlockSums::per_block(const std::function<double(const double
   std::vector<double> out(nb);
   for (std::size_t b = 0; b < nb; ++b) out[b] = f(&blocks_[b * n_]);
   return out;
+}
+
+void BlockSums::save(ckpt::Writer& w, const std::string& prefix) const {
+  w.put(prefix + "blocks", blocks_);
+  w.put(prefix + "current", current_);
+}
+
+void BlockSums::load(const ckpt::Reader& r, const std::string& prefix) {
+  auto blocks = r.get<double>(prefix + "blocks");
+  auto current = r.get<double>(prefix + "current");
+  if (current.size() != n_ || blocks.size() % (n_ ? n_ : 1) != 0)
+    throw IoError(r.source() + ": checkpoint block sums '" + prefix + "' do not fit (width " + std::to_string(n_) + ")");
+  blocks_ = std::move(blocks);
+  current_ = std::move(current);
 }
 
 }  // namespace edmd

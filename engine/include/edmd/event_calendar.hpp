@@ -10,9 +10,16 @@
 // Stale predictions are not removed eagerly: the engine recognises them when they reach the top
 // (the partner's collision counter changed) and re-predicts.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace edmd {
+
+namespace ckpt {
+class Writer;
+class Reader;
+}  // namespace ckpt
+
 
 class EventCalendar {
  public:
@@ -52,6 +59,9 @@ class EventCalendar {
 
   // Subtract t0 from every time (re-basing the clock keeps the order).
   void shift(double t0) noexcept;
+  // Checkpoints: slot times and the tree exactly (ties resolve as they would have).
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  void load(const ckpt::Reader& r, const std::string& prefix, std::uint32_t nslots);
   // Recompute the whole tree from the slot times, O(n).
   void rebuild() noexcept;
   std::size_t memory_bytes() const noexcept {

@@ -47,6 +47,8 @@ class LeesEdwardsOffset {
     base_ = (base_ + rate_ * t_rel) - static_cast<double>(periods) * lx_;
   }
   double rate() const noexcept { return rate_; }
+  // The offset at the origin, unreduced (exact state for checkpoints).
+  double base() const noexcept { return base_; }
 
  private:
   double lx_ = 1.0;

@@ -26,11 +26,18 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <string>
 #include <vector>
 
 #include "edmd/lees_edwards.hpp"
 
 namespace edmd {
+
+namespace ckpt {
+class Writer;
+class Reader;
+}  // namespace ckpt
+
 
 // Round to the nearest integer (ties to even) for |v| < 2^51 with two additions: exact, branch
 // free, vectorisable and independent of SSE4.1 (the portable x86-64 baseline has no roundsd).
@@ -122,6 +129,10 @@ class NeighbourTable {
   void compact();
   std::uint32_t max_capacity() const noexcept;
   std::size_t size() const noexcept { return head_.size(); }
+  // Checkpoints: the exact layout (blocks, free lists), so that later allocations land where
+  // they would have.
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  void load(const ckpt::Reader& r, const std::string& prefix, std::size_t n);
   std::size_t memory_bytes() const noexcept {
     std::size_t b = pool_.capacity() * sizeof(std::uint32_t) + head_.capacity() * sizeof(std::uint32_t);
     for (const auto& f : free_) b += f.capacity() * sizeof(std::uint32_t);
@@ -160,6 +171,9 @@ class CentreGrid {
   // size from the mean occupancy).
   void reset(const Box& box, std::array<double, 3> width, std::size_t n);
   std::uint32_t per_block() const noexcept { return per_; }
+  // Checkpoints: cell chains and free blocks exactly (the dimensions come from reset()).
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  void load(const ckpt::Reader& r, const std::string& prefix);
 
   const std::array<int, 3>& dims() const noexcept { return n_; }
   const std::array<double, 3>& width() const noexcept { return w_; }

@@ -33,6 +33,13 @@ struct RunParams {
   double block_collisions_per_particle = 50.0;  // block length with a target error (>= 20 blocks before stopping)
   std::vector<std::string> observe;       // paper observers to attach to the production (registry names)
   std::map<std::string, double> observer_options;  // "<observer>.<parameter>" -> value
+  // Checkpoints (see execute_run): file (empty = <out>.checkpoint), interval in wall seconds and
+  // in strain (time if unsheared), each 0 = not by that measure. checkpoint = false: none at all,
+  // not even on a signal, and no resuming.
+  bool checkpoint = true;
+  std::string checkpoint_file;
+  double checkpoint_wall = 600.0;
+  double checkpoint_strain = 0.0;
   bool progress = true;                   // progress lines on stderr
   std::string command_line;               // recorded in the output
 
@@ -41,7 +48,8 @@ struct RunParams {
 
 void validate(const RunParams& p);  // throws InputError naming the option
 
-// A run stopped by SIGINT/SIGTERM: nothing was written under the output name.
+// A run stopped by SIGINT/SIGTERM: nothing was written under the output name; a checkpoint
+// was written if checkpoints are on.
 struct Interrupted : std::runtime_error {
   Interrupted(const std::string& what, int signo) : std::runtime_error(what), signal(signo) {}
   int signal;
@@ -57,6 +65,19 @@ struct RunOutcome {
 };
 
 // Runs and writes p.out atomically (nothing appears under that name unless the run completed).
+//
+// Checkpoint and restart: after every chunk of the relaxation and the production (fixed
+// collision counts and times) the run writes the checkpoint file when an interval is due or a
+// signal arrived: the complete engine state (Simulation::save), every observer's accumulators,
+// the RNG and the driver's own position. A run with the same parameters, seed and engine version
+// finds the file and resumes from it; nothing is rebuilt on resume, so its output equals that of
+// an uninterrupted run bit for bit (apart from wall times). The checkpoint is removed once the
+// output is complete. A checkpoint of other parameters is ignored with a warning (and replaced
+// by this run's); a corrupt one is an error (IoError), never silently redone.
 RunOutcome execute_run(const RunParams& p);
+
+// The parameters that fix a run's trajectory and results, as text (checkpoint identity).
+std::string run_fingerprint(const RunParams& p);
+std::string checkpoint_path(const RunParams& p);
 
 }  // namespace edmd

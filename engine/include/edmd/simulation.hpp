@@ -11,6 +11,8 @@
 // -+gammadot Lz; counted in boundary_crossings). The clock is re-based at every sample so that
 // absolute times never erode the precision of short intervals.
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "edmd/cell_list.hpp"
@@ -71,6 +73,11 @@ struct StopCondition {
 
 enum class StopReason { time, collisions };
 
+namespace ckpt {
+class Writer;
+class Reader;
+}
+
 class Simulation {
  public:
   // Particles are in the primary box (wrapped on entry); t0 is the absolute start time and
@@ -97,6 +104,14 @@ class Simulation {
 
   // Advance every particle to the current time (observers' snapshots, output).
   void synchronise();
+  // Checkpoints: the complete engine state (particles, predictions, neighbour lists, grid,
+  // calendar, clocks, frames, counters) as exact bytes under keys starting with `prefix`, so that
+  // a Simulation loaded from it continues bit for bit as this one does: nothing is rebuilt, so a
+  // run that may be resumed follows the same trajectory as one that is never interrupted.
+  // Between run() calls only; observers are not part of it.
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  // A Simulation in the saved state (box from the caller; throws IoError if it does not fit).
+  static std::unique_ptr<Simulation> load(const Box& box, const ckpt::Reader& r, const std::string& prefix);
   // Call after changing particles or parameters from outside: rebuilds lists and predictions.
   void reinitialise();
   std::vector<Particle>& mutable_particles() { return p_; }

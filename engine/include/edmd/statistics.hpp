@@ -14,6 +14,10 @@
 #include <vector>
 
 namespace edmd {
+namespace ckpt {
+class Writer;
+class Reader;
+}  // namespace ckpt
 
 struct Estimate {
   double value = 0.0;
@@ -39,6 +43,9 @@ class BlockSums {
   const std::vector<double>& raw() const noexcept { return blocks_; }
   void restore(std::vector<double> raw, std::vector<double> current) { blocks_ = std::move(raw); current_ = std::move(current); }
   const std::vector<double>& raw_current() const noexcept { return current_; }
+  // Checkpoints: closed blocks and the open one exactly (load checks the width).
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  void load(const ckpt::Reader& r, const std::string& prefix);
 
  private:
   std::size_t n_;

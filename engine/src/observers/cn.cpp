@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "edmd/checkpoint.hpp"
 #include "edmd/error.hpp"
 #include "edmd/h5md_writer.hpp"
 
@@ -162,6 +163,66 @@ void CnObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
     w.set_attr(s, "overflow", h.overflow);
   }
   for (const auto& r : results()) obs::write_result(w, r);
+}
+
+// Field by field (not the structs: their padding bytes would make equal states differ).
+void CnObserver::save_extra(ckpt::Writer& w, const std::string& prefix) const {
+  w.value(prefix + "width", width_);
+  w.value(prefix + "t_cal", t_cal_);
+  w.value(prefix + "entries", static_cast<std::uint64_t>(entries_));
+  w.value(prefix + "peak_entries", static_cast<std::uint64_t>(peak_entries_));
+  std::vector<double> pc;
+  std::vector<std::uint8_t> pflags;
+  std::vector<std::uint64_t> pblock;
+  for (const auto& q : pending_) {
+    pc.push_back(q.c);
+    pflags.push_back(static_cast<std::uint8_t>((q.eligible ? 1 : 0) | (q.interval ? 2 : 0)));
+    pblock.push_back(q.block);
+  }
+  w.put(prefix + "pending_c", pc);
+  w.put(prefix + "pending_flags", pflags);
+  w.put(prefix + "pending_block", pblock);
+  // The pair memory, flattened: per particle its entry count, then all entries in order.
+  std::vector<std::uint32_t> count(recent_.size()), partner;
+  std::vector<double> t;
+  partner.reserve(entries_);
+  t.reserve(entries_);
+  for (std::size_t i = 0; i < recent_.size(); ++i) {
+    count[i] = static_cast<std::uint32_t>(recent_[i].size());
+    for (const auto& e : recent_[i]) {
+      partner.push_back(e.partner);
+      t.push_back(e.t);
+    }
+  }
+  w.put(prefix + "recent_count", count);
+  w.put(prefix + "recent_partner", partner);
+  w.put(prefix + "recent_time", t);
+}
+
+void CnObserver::load_extra(const ckpt::Reader& r, const std::string& prefix) {
+  width_ = r.value<double>(prefix + "width");
+  t_cal_ = r.value<double>(prefix + "t_cal");
+  entries_ = r.value<std::uint64_t>(prefix + "entries");
+  peak_entries_ = r.value<std::uint64_t>(prefix + "peak_entries");
+  const auto pc = r.get<double>(prefix + "pending_c");
+  const auto pflags = r.get<std::uint8_t>(prefix + "pending_flags");
+  const auto pblock = r.get<std::uint64_t>(prefix + "pending_block");
+  const auto count = r.get<std::uint32_t>(prefix + "recent_count");
+  const auto partner = r.get<std::uint32_t>(prefix + "recent_partner");
+  const auto t = r.get<double>(prefix + "recent_time");
+  std::size_t total = 0;
+  for (auto c : count) total += c;
+  if (pflags.size() != pc.size() || pblock.size() != pc.size() || count.size() != recent_.size() ||
+      total != partner.size() || total != t.size())
+    throw IoError(r.source() + ": checkpoint state of the cn observer does not fit this run");
+  pending_.clear();
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    pending_.push_back({pc[k], (pflags[k] & 1) != 0, (pflags[k] & 2) != 0, static_cast<std::size_t>(pblock[k])});
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < recent_.size(); ++i) {
+    recent_[i].clear();
+    for (std::uint32_t k = 0; k < count[i]; ++k, ++at) recent_[i].push_back({partner[at], t[at]});
+  }
 }
 
 }  // namespace edmd

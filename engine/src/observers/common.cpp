@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "edmd/checkpoint.hpp"
 #include "edmd/h5md_writer.hpp"
 #include "edmd/simulation.hpp"
 
@@ -20,6 +21,32 @@ void BlockedObserver::close_block(double t) {
   block_end_.push_back(t);
   in_block_collisions_ = 0;
   in_block_samples_ = 0;
+}
+
+void BlockedObserver::save_state(ckpt::Writer& w, const std::string& prefix) const {
+  sums_.save(w, prefix);
+  w.put(prefix + "block_end", block_end_);
+  w.value(prefix + "in_block_collisions", in_block_collisions_);
+  w.value(prefix + "in_block_samples", in_block_samples_);
+  save_extra(w, prefix);
+}
+
+void BlockedObserver::load_state(const ckpt::Reader& r, const std::string& prefix) {
+  sums_.load(r, prefix);
+  block_end_ = r.get<double>(prefix + "block_end");
+  in_block_collisions_ = r.value<std::uint64_t>(prefix + "in_block_collisions");
+  in_block_samples_ = r.value<std::uint64_t>(prefix + "in_block_samples");
+  load_extra(r, prefix);
+}
+
+void SnapshotClock::save(ckpt::Writer& w, const std::string& prefix) const {
+  w.value(prefix + "since_snapshot", since);
+  w.value(prefix + "any_snapshot", static_cast<std::uint8_t>(any));
+}
+
+void SnapshotClock::load(const ckpt::Reader& r, const std::string& prefix) {
+  since = r.value<std::uint64_t>(prefix + "since_snapshot");
+  any = r.value<std::uint8_t>(prefix + "any_snapshot") != 0;
 }
 
 void BlockedObserver::finish(double t_end) {

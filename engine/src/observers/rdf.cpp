@@ -82,10 +82,10 @@ RdfObserver::RdfObserver(const ObserverContext& ctx, const RdfParams& p)
 
 void RdfObserver::on_sample(const Simulation& sim) {
   const double need = p_.snapshot_collisions_per_particle * 0.5 * static_cast<double>(ctx_.n);
-  if (!any_snapshot_ || static_cast<double>(since_snapshot_) >= need) {
+  if (!clock_.any || static_cast<double>(clock_.since) >= need) {
     add_snapshot(sim.delta(), sim.particles());
-    since_snapshot_ = 0;
-    any_snapshot_ = true;
+    clock_.since = 0;
+    clock_.any = true;
   }
   count_sample();
 }

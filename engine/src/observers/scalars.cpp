@@ -1,5 +1,7 @@
 #include "edmd/observers/scalars.hpp"
 
+#include "edmd/checkpoint.hpp"
+#include "edmd/error.hpp"
 #include "edmd/h5md_writer.hpp"
 #include "edmd/simulation.hpp"
 
@@ -136,6 +138,28 @@ void ScalarsObserver::write(io::H5Writer& w, const std::string& prefix, bool wit
     w.set_attr(path, "unit", r.unit);
     w.set_attr(path, "description", r.description);
   }
+}
+
+void ScalarsObserver::save_state(ckpt::Writer& w, const std::string& prefix) const {
+  sums_.save(w, prefix);
+  w.put(prefix + "block_end", block_end_);
+  w.value(prefix + "block_start", block_start_);
+  w.value(prefix + "in_block_collisions", in_block_collisions_);
+  w.value(prefix + "in_block_samples", in_block_samples_);
+  w.put(prefix + "sample_time", sample_time_);
+  w.put(prefix + "sample_temperature", sample_temperature_);
+  w.put(prefix + "sample_kinetic", sample_kinetic_);
+}
+
+void ScalarsObserver::load_state(const ckpt::Reader& r, const std::string& prefix) {
+  sums_.load(r, prefix);
+  block_end_ = r.get<double>(prefix + "block_end");
+  block_start_ = r.value<double>(prefix + "block_start");
+  in_block_collisions_ = r.value<std::uint64_t>(prefix + "in_block_collisions");
+  in_block_samples_ = r.value<std::uint64_t>(prefix + "in_block_samples");
+  sample_time_ = r.get<double>(prefix + "sample_time");
+  sample_temperature_ = r.get<double>(prefix + "sample_temperature");
+  sample_kinetic_ = r.get<double>(prefix + "sample_kinetic");
 }
 
 }  // namespace edmd

@@ -53,6 +53,10 @@ class CnObserver : public obs::BlockedObserver {
   std::size_t memory_peak() const noexcept { return peak_entries_; }
   std::vector<NamedEstimate> results() const;
 
+ protected:
+  void save_extra(ckpt::Writer& w, const std::string& prefix) const override;
+  void load_extra(const ckpt::Reader& r, const std::string& prefix) override;
+
  private:
   struct Recent {
     std::uint32_t partner;

@@ -35,8 +35,13 @@ class BlockedObserver : public MeasurementObserver {
   void finish(double t_end) override;
   const BlockSums& sums() const noexcept { return sums_; }
   const std::vector<double>& block_end_times() const noexcept { return block_end_; }
+  void save_state(ckpt::Writer& w, const std::string& prefix) const final;
+  void load_state(const ckpt::Reader& r, const std::string& prefix) final;
 
  protected:
+  // The observer's own state beyond the block sums (snapshot counters, pair memory, ...).
+  virtual void save_extra(ckpt::Writer&, const std::string&) const {}
+  virtual void load_extra(const ckpt::Reader&, const std::string&) {}
   void count_collision(double t) {
     if (++in_block_collisions_ >= block_collisions_) close_block(t);
   }
@@ -72,6 +77,15 @@ void write_result(io::H5Writer& w, const NamedEstimate& r);
 double packing_fraction(const ObserverContext& ctx);
 // Time unit of the run: 1/gammadot if sheared, else 1.
 double time_unit(const Box& box);
+
+// When the snapshot observers (rdf, corr, profile) last took a snapshot: samples since, and
+// whether any was taken. Part of their checkpointed state.
+struct SnapshotClock {
+  std::uint64_t since = 0;
+  bool any = false;
+  void save(ckpt::Writer& w, const std::string& prefix) const;
+  void load(const ckpt::Reader& r, const std::string& prefix);
+};
 
 // A configuration prepared for pair searches under Lees–Edwards boundaries: positions in the
 // primary box and peculiar velocities c - (gammadot z, 0, 0), followed by ghosts, i.e. the images

@@ -39,7 +39,7 @@ class CorrObserver : public obs::BlockedObserver {
   CorrObserver(const ObserverContext& ctx, const CorrParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
-    ++since_snapshot_;
+    ++clock_.since;
     count_collision(c.t);
   }
   void on_sample(const Simulation& sim) override;
@@ -55,6 +55,10 @@ class CorrObserver : public obs::BlockedObserver {
   double pairs(int g, std::size_t k) const;
   double snapshots() const;
 
+ protected:
+  void save_extra(ckpt::Writer& w, const std::string& prefix) const override { clock_.save(w, prefix); }
+  void load_extra(const ckpt::Reader& r, const std::string& prefix) override { clock_.load(r, prefix); }
+
  private:
   std::size_t den_col(int g, std::size_t k) const noexcept { return offset_[g] + k; }
   std::size_t num_col(int g, int a, int b, std::size_t k) const noexcept {
@@ -63,8 +67,7 @@ class CorrObserver : public obs::BlockedObserver {
   CorrParams p_;
   std::array<std::size_t, 3> npts_{}, offset_{};
   double reach_ = 0.0;
-  std::uint64_t since_snapshot_ = 0;
-  bool any_snapshot_ = false;
+  obs::SnapshotClock clock_;
   obs::GhostedSnapshot snap_;
   std::vector<std::uint32_t> col_, start_, order_;
 };

@@ -60,7 +60,7 @@ class ProfileObserver : public obs::BlockedObserver {
   ProfileObserver(const ObserverContext& ctx, const ProfileParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
-    ++since_snapshot_;
+    ++clock_.since;
     count_collision(c.t);
   }
   void on_sample(const Simulation& sim) override;
@@ -79,13 +79,16 @@ class ProfileObserver : public obs::BlockedObserver {
   Profiles profiles() const;  // over the closed blocks
   std::vector<NamedEstimate> results() const;
 
+ protected:
+  void save_extra(ckpt::Writer& w, const std::string& prefix) const override { clock_.save(w, prefix); }
+  void load_extra(const ckpt::Reader& r, const std::string& prefix) override { clock_.load(r, prefix); }
+
  private:
   enum : std::size_t { kSnapshots, kModeRho, kModeU = kModeRho + kModes, kSlabs = kModeU + kModes };
   enum : std::size_t { kCount, kSumCx, kSumCy, kSumCz, kSumC2, kSumZ, kPerSlab };
   std::size_t col(std::size_t s, std::size_t q) const noexcept { return kSlabs + kPerSlab * s + q; }
   ProfileParams p_;
-  std::uint64_t since_snapshot_ = 0;
-  bool any_snapshot_ = false;
+  obs::SnapshotClock clock_;
 };
 
 }  // namespace edmd

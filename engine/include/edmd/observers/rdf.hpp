@@ -35,7 +35,7 @@ class RdfObserver : public obs::BlockedObserver {
   RdfObserver(const ObserverContext& ctx, const RdfParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
-    ++since_snapshot_;
+    ++clock_.since;
     count_collision(c.t);
   }
   void on_sample(const Simulation& sim) override;
@@ -55,6 +55,10 @@ class RdfObserver : public obs::BlockedObserver {
   double underflow() const;
   std::vector<double> counts() const;  // pairs per bin over the closed blocks
 
+ protected:
+  void save_extra(ckpt::Writer& w, const std::string& prefix) const override { clock_.save(w, prefix); }
+  void load_extra(const ckpt::Reader& r, const std::string& prefix) override { clock_.load(r, prefix); }
+
  private:
   enum : std::size_t { kSnapshots, kUnderflow, kBins };
   RdfParams p_;
@@ -62,8 +66,7 @@ class RdfObserver : public obs::BlockedObserver {
   std::size_t nfine_;
   std::vector<double> edges_;
   std::size_t contact_bin_ = 0;
-  std::uint64_t since_snapshot_ = 0;
-  bool any_snapshot_ = false;
+  obs::SnapshotClock clock_;
   obs::GhostedSnapshot snap_;
   std::vector<std::uint32_t> cell_, start_, order_;
   std::vector<double> sx_, sy_, sz_;

@@ -14,6 +14,10 @@ namespace edmd {
 namespace io {
 class H5Writer;
 }
+namespace ckpt {
+class Writer;
+class Reader;
+}
 class ScalarsObserver;
 
 // What an observer may know about the run it is attached to (production part).
@@ -48,6 +52,10 @@ class MeasurementObserver : public Observer {
   // description), in the same form as ScalarsObserver::write. `scalars` gives the core
   // estimators' blocks for combined estimates such as g0,m(nu; T, omega0).
   virtual void write(io::H5Writer& w, const ScalarsObserver& scalars) const = 0;
+  // Checkpoints: every accumulator as exact bytes under keys starting with `prefix`; load_state
+  // on an observer made from the same context restores it bit for bit.
+  virtual void save_state(ckpt::Writer& w, const std::string& prefix) const = 0;
+  virtual void load_state(const ckpt::Reader& r, const std::string& prefix) = 0;
 };
 
 struct ObserverInfo {

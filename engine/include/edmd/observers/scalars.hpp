@@ -19,6 +19,10 @@ namespace edmd {
 namespace io {
 class H5Writer;
 }
+namespace ckpt {
+class Writer;
+class Reader;
+}
 
 struct NamedEstimate {
   std::string name;
@@ -49,6 +53,9 @@ class ScalarsObserver : public Observer {
   // Time series under <prefix>/...; results under /results when with_results.
   void write(io::H5Writer& w, const std::string& prefix, bool with_results) const;
   const BlockSums& sums() const noexcept { return sums_; }
+  // Checkpoints: the accumulators as exact bytes under keys starting with `prefix`.
+  void save_state(ckpt::Writer& w, const std::string& prefix) const;
+  void load_state(const ckpt::Reader& r, const std::string& prefix);
   const std::vector<double>& block_end_times() const noexcept { return block_end_; }
 
   // Estimators as functions of block sums (shared by results, time series and tests).
