@@ -28,6 +28,7 @@ include: "workflow/rules/datasets.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/check.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/ensembles.smk"
 
 
 localrules:
@@ -49,3 +50,4 @@ rule all:
         f"{R}/runs.json",
         f"{R}/report/report.md",
         f"{R}/check/passed.txt",
+        ensemble_targets(),

@@ -97,6 +97,13 @@ def _set_observers():
     return obs
 
 
+def _seeds(s, p):
+    """Seeds of one request: an override's seeds/seed, else the set's, else the defaults'."""
+    if "seeds" in p:
+        return [int(x) for x in p.pop("seeds")]
+    return [p["seed"]]
+
+
 def _expand_runs():
     set_obs = _set_observers()
     requests = []
@@ -116,20 +123,36 @@ def _expand_runs():
                     "batches": int(s.get("batches", DEFAULTS["batches"])),
                     "observer_params": dict(s.get("observer_params", {})),
                 }
+                # an ensemble (several independent seeds of the state point): the set's seeds,
+                # else the defaults' unless the set names its own single seed
+                if "seeds" in s:
+                    p["seeds"] = list(s["seeds"])
+                elif "seed" not in s and "seeds" in DEFAULTS:
+                    p["seeds"] = list(DEFAULTS["seeds"])
                 for ov in config.get("overrides", []):
                     if _matches(ov["match"], name, p):
                         p.update({k: v for k, v in ov["set"].items() if k != "observer_params"})
                         p["observer_params"].update(ov["set"].get("observer_params", {}))
-                requests.append((name, p))
+                        if "seed" in ov["set"] and "seeds" not in ov["set"]:
+                            p.pop("seeds", None)
+                point = (name, round(p["e"], 9), round(p["nu"], 9))
+                seeds = _seeds(s, p)
+                if len(set(seeds)) != len(seeds):
+                    raise ConfigError(f"run set '{name}', e = {e}, nu = {nu}: repeated seeds {seeds}")
+                for seed in seeds:
+                    requests.append((name, dict(p, seed=seed), point))
     # identical runs (same key) are one simulation; observers are merged
     by_key = {}
-    for name, p in requests:
+    for name, p, point in requests:
         key = json.dumps({k: (num(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else
                               [num(x) for x in v] if isinstance(v, list) else v)
                           for k, v in sorted(p.items()) if v != {}}, sort_keys=True)
         entry = by_key.setdefault(key, {"params": p, "observe": set(), "sets": []})
         entry["observe"] |= set_obs[name]
         entry["sets"].append(name)
+        point_keys = POINT_KEYS.setdefault(point, [])
+        if key not in point_keys:
+            point_keys.append(key)
     # readable ids; a hash suffix only if two different runs would share one
     def base_id(p):
         box = "x".join(format(x, "g") for x in p["box"])
@@ -137,7 +160,7 @@ def _expand_runs():
     groups = {}
     for key in by_key:
         groups.setdefault(base_id(by_key[key]["params"]), []).append(key)
-    runs, lookup = {}, {}
+    runs, lookup, rid_of = {}, {}, {}
     for bid, keys in groups.items():
         for key in keys:
             rid = bid if len(keys) == 1 else f"{bid}_{hashlib.sha1(key.encode()).hexdigest()[:6]}"
@@ -145,16 +168,73 @@ def _expand_runs():
             entry["observe"] = [o for o in OBSERVER_ORDER if o in entry["observe"]]
             entry["sets"] = sorted(set(entry["sets"]))
             runs[rid] = entry
-            for name in entry["sets"]:
-                lookup[(name, round(entry["params"]["e"], 9), round(entry["params"]["nu"], 9))] = rid
+            rid_of[key] = rid
+    for point, keys in POINT_KEYS.items():
+        lookup[point] = [rid_of[k] for k in keys]
     return runs, lookup
 
 
-RUNS, RUN_OF = _expand_runs()
+POINT_KEYS = {}  # (set, e, nu) -> run keys of its seeds, in the configured order
+RUNS, RUNS_OF = _expand_runs()
+
+
+def point_runs(set_name, e, nu):
+    """The runs of one state point of a run set: one, or one per seed of an ensemble."""
+    return RUNS_OF[(set_name, round(float(e), 9), round(float(nu), 9))]
+
+
+def _ensembles():
+    """Ensembles (state points run with several seeds): id -> {runs, seeds}; the id is the run
+    id without its seed part followed by _s<seed>+<seed>+... (a hash suffix if not unique)."""
+    by_runs = {}
+    for rids in RUNS_OF.values():
+        if len(rids) > 1:
+            by_runs[tuple(rids)] = None
+    ens, names = {}, {}
+    for rids in by_runs:
+        p = RUNS[rids[0]]["params"]
+        box = "x".join(format(x, "g") for x in p["box"])
+        seeds = [RUNS[r]["params"]["seed"] for r in rids]
+        eid = f"L{box}_e{fmt_e(p['e'])}_nu{fmt_nu(p['nu'])}_s" + "+".join(str(x) for x in seeds)
+        names.setdefault(eid, []).append(rids)
+    for eid, lists in names.items():
+        for rids in lists:
+            name = eid if len(lists) == 1 else f"{eid}_{hashlib.sha1(' '.join(rids).encode()).hexdigest()[:6]}"
+            ens[name] = {"runs": list(rids), "seeds": [RUNS[r]["params"]["seed"] for r in rids]}
+            by_runs[rids] = name
+    return ens, by_runs
+
+
+ENSEMBLES, ENSEMBLE_OF_RUNS = _ensembles()
+ENSEMBLE_WEIGHTS = config.get("ensemble", {}).get("weights", "equal")
+
+
+def point_ensemble(set_name, e, nu):
+    """Ensemble id of a state point, or None for a single run."""
+    rids = point_runs(set_name, e, nu)
+    return ENSEMBLE_OF_RUNS[tuple(rids)] if len(rids) > 1 else None
 
 
 def run_id(set_name, e, nu):
-    return RUN_OF[(set_name, round(float(e), 9), round(float(nu), 9))]
+    """The run of a single-seed state point (an ensemble has several: point_runs)."""
+    rids = point_runs(set_name, e, nu)
+    if len(rids) != 1:
+        raise ConfigError(f"run set '{set_name}', e = {e}, nu = {nu}: an ensemble of {len(rids)} runs")
+    return rids[0]
+
+
+def ensemble_summary_file(eid):
+    return f"{R}/ensembles/{eid}.txt"
+
+
+def point_summary(set_name, e, nu):
+    """The summary of a state point: its run's, or the combined summary of its ensemble."""
+    eid = point_ensemble(set_name, e, nu)
+    return ensemble_summary_file(eid) if eid else summary_file(point_runs(set_name, e, nu)[0])
+
+
+def ensemble_label(eid):
+    return "seeds " + " ".join(str(x) for x in ENSEMBLES[eid]["seeds"])
 
 
 def run_file(rid):
@@ -282,25 +362,41 @@ def table_files(fig):
 
 
 def _sim_rows(s):
+    """[(nu, summary file)] of a sim_/kt_ table: a run's summary, or an ensemble's combined one."""
     nus = s.get("nu_only", nu_sorted(s["set"]))
-    return [(nu, run_id(s["set"], s["e"], nu)) for nu in sorted(nus)]
+    return [(nu, point_summary(s["set"], s["e"], nu)) for nu in sorted(nus)]
+
+
+def _ensemble_rows(s):
+    """[(nu, ensemble id)] of the rows of a sim_/kt_ table that are ensembles."""
+    nus = s.get("nu_only", nu_sorted(s["set"]))
+    rows = [(nu, point_ensemble(s["set"], s["e"], nu)) for nu in sorted(nus)]
+    return [(nu, eid) for nu, eid in rows if eid]
 
 
 def sim_inputs(w):
-    return [summary_file(rid) for _, rid in _sim_rows(spec(w.fig, f"sim_{w.tag}.dat"))]
+    return [f for _, f in _sim_rows(spec(w.fig, f"sim_{w.tag}.dat"))]
 
 
 def sim_args(w):
     s = spec(w.fig, f"sim_{w.tag}.dat")
-    rows = " ".join(f"--row {num(nu)} {summary_file(rid)}" for nu, rid in _sim_rows(s))
+    rows = " ".join(f"--row {num(nu)} {f}" for nu, f in _sim_rows(s))
+    ens = _ensemble_rows(s)
+    note = ("".join(f" --comment 'nu = {num(nu)}: ensemble of {ensemble_label(eid)} ({ENSEMBLE_WEIGHTS} "
+                    "weights, combine_ensemble.py; chi2/dof in its summary)'" for nu, eid in ens)
+            if ens else "")
     return (f"--key nu --columns {','.join(s['columns'])} "
             f"--comment 'e = {fmt_e(s['e'])}' --comment 'run set: {s['set']}' "
-            f"--comment 'values: edmd summary (value, batch-means error)' {rows}")
+            f"--comment 'values: edmd summary (value, batch-means error)'{note} {rows}")
+
+
+def _kt_runs(s):
+    nus = s.get("nu_only", nu_sorted(s["set"]))
+    return [rid for nu in sorted(nus) for rid in point_runs(s["set"], s["e"], nu)]
 
 
 def kt_inputs(w):
-    s = spec(w.fig, f"kt_{w.tag}.dat")
-    return [run_file(rid) for _, rid in _sim_rows(s)]
+    return [run_file(rid) for rid in _kt_runs(spec(w.fig, f"kt_{w.tag}.dat"))]
 
 
 def ktgrid_args(w):
@@ -309,15 +405,70 @@ def ktgrid_args(w):
             f"--nu-max {num(s['nu_max'])} --dnu {num(s['dnu'])}")
 
 
+def _exp_runs(s):
+    return point_runs(s["set"], s["e"], s["nu"])
+
+
 def exp_input(w):
+    # an ensemble's table is made by export_ensemble (ruleorder); its first run stands here
     s = spec(w.fig, f"exp_{w.tag}.dat")
-    return run_file(run_id(s["set"], s["e"], s["nu"]))
+    return run_file(_exp_runs(s)[0])
+
+
+def _exp_args(s):
+    comps = f" --components {','.join(s['components'])}" if s.get("components") else ""
+    return f"{s['what']}{comps}"
 
 
 def exp_args(w):
-    s = spec(w.fig, f"exp_{w.tag}.dat")
-    comps = f" --components {','.join(s['components'])}" if s.get("components") else ""
-    return f"{s['what']}{comps}"
+    return _exp_args(spec(w.fig, f"exp_{w.tag}.dat"))
+
+
+def _split_table(path):
+    fig, name = path.split("/")
+    return fig, name
+
+
+def _ensemble_tables():
+    """Tables (fig/name under data/) made from ensembles: exp_ of an ensemble state point and
+    kt_ with an ensemble row. Their rules (export_ensemble, kt_ensemble) take precedence over
+    export_table and kt_table, and exist only when the configuration has ensembles."""
+    exp, kt = [], []
+    for fig, tables in FIG_TABLES.items():
+        for name, t in tables.items():
+            if t["kind"] == "exp" and len(_exp_runs(t)) > 1:
+                exp.append(f"{fig}/{name}")
+            elif t["kind"] == "kt" and _ensemble_rows(t):
+                kt.append(f"{fig}/{name}")
+    return exp, kt
+
+
+ENS_EXP_TABLES, ENS_KT_TABLES = _ensemble_tables()
+
+
+def ens_exp_runs(w):
+    fig, name = _split_table(w.table)
+    return [run_file(rid) for rid in _exp_runs(spec(fig, name))]
+
+
+def ens_exp_args(w):
+    return _exp_args(spec(*_split_table(w.table)))
+
+
+def ens_exp_label(w):
+    fig, name = _split_table(w.table)
+    s = spec(fig, name)
+    return ensemble_label(point_ensemble(s["set"], s["e"], s["nu"]))
+
+
+def ens_kt_runs(w):
+    fig, name = _split_table(w.table)
+    return [run_file(rid) for rid in _kt_runs(spec(fig, name))]
+
+
+def ensemble_targets():
+    """Outputs that exist only with ensembles (the consistency table; part of target all)."""
+    return [f"{R}/ensembles/consistency.txt"] if ENSEMBLES else []
 
 
 def plot_args(w):

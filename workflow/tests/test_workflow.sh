@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Tests of the Snakemake workflow, on the quick configuration (workflow/config/quick.yaml):
-#   1. snakemake --lint is clean (full and quick configurations)
+#   1. snakemake --lint is clean (full and quick configurations, and quick with ensembles)
 #   2. the quick workflow from scratch: every rule runs, the eight figures exist as non-empty
 #      PDF and PNG, the report is written, the checks against figures/baselines/quick pass
 #   3. update_baselines writes baseline tables equal to the data, with meta.json (into a scratch
@@ -13,6 +13,9 @@
 #   8. interrupting: SIGTERM to Snakemake, SIGTERM and SIGINT to the whole process group,
 #      leave no output that Snakemake would take as complete
 #   9. the final state is complete and up to date
+#  10. ensembles: a state point with seeds [1, 2] is two run jobs, and its tables combine them
+#      (equal-weight mean, error sqrt(s1^2 + s2^2)/2, chi2/dof reported); a single-seed
+#      configuration runs no ensemble rule
 #
 #   workflow/tests/test_workflow.sh            real engine (build/release/engine/edmd)
 #   workflow/tests/test_workflow.sh --stub     the engine contract stub (plumbing only, fast)
@@ -80,7 +83,14 @@ for line in sys.stdin:
 SECONDS=0
 # ---------------------------------------------------------------------------------------------
 step "1. lint"
-for c in workflow/config/full.yaml "$CFG"; do
+python3 - "$CFG" "$T/ens_lint.yaml" <<'EOF'
+import sys, yaml
+c = yaml.safe_load(open(sys.argv[1]))
+c["run_sets"]["cn_e092"]["seeds"] = [1, 2]   # with ensembles, their rules are linted too
+c["run_sets"]["sweep"]["seeds"] = [1, 2]
+yaml.safe_dump(c, open(sys.argv[2], "w"), sort_keys=False)
+EOF
+for c in workflow/config/full.yaml "$CFG" "$T/ens_lint.yaml"; do
   out=$(snakemake --lint --configfile "$c" 2>&1) || fail "lint ($c): $out"
   grep -q "Congratulations, your workflow is in a good condition" <<<"$out" || fail "lint ($c): $out"
 done
@@ -267,5 +277,69 @@ test -s "$H5" || fail "the interrupted run was not re-made"
 out=$("${SMK[@]}" -n 2>&1)
 grep -q "Nothing to be done" <<<"$out" || fail "final state not up to date"
 ok "complete and up to date after the interruptions (checks pass)"
+
+# ---------------------------------------------------------------------------------------------
+step "10. ensembles"
+grep -Eq "^(local)?rule (ensemble_summary|export_ensemble|kt_ensemble|ensemble_consistency):" \
+  "$T/quick.log" && fail "a single-seed configuration ran ensemble rules"
+E=$T/ens
+python3 - "$CFG" "$T/ens.yaml" "$E" <<'EOF'
+import sys, yaml
+c = yaml.safe_load(open(sys.argv[1]))
+c["results"] = sys.argv[3]
+c["run_sets"]["cn_e092"]["seeds"] = [1, 2]
+yaml.safe_dump(c, open(sys.argv[2], "w"), sort_keys=False)
+EOF
+ENS_TARGETS=("$E/data/fig5/sim_a.dat" "$E/data/fig5/exp_cn_all_a.dat")
+SMK_SAVED=("${SMK[@]}")
+SMK=(snakemake --configfile "$T/ens.yaml" --profile workflow/profiles/quick --cores "$CORES")
+dry_jobs "${ENS_TARGETS[@]}" > "$T/ens.jobs"
+python3 - "$T/ens.jobs" "$E" <<'EOF' || { cat "$T/ens.jobs" >&2; fail "ensemble: wrong jobs"; }
+import sys
+jobs = [l.split() for l in open(sys.argv[1]) if l.strip()]
+E = sys.argv[2]
+runs = sorted(o for r, o in jobs if r == "run")
+assert runs == [f"{E}/runs/L10x5x20_e0.92_nu0.400_s{s}.h5" for s in (1, 2)], runs
+assert [o for r, o in jobs if r == "ensemble_summary"] == [f"{E}/ensembles/L10x5x20_e0.92_nu0.400_s1+2.txt"], jobs
+assert [o for r, o in jobs if r == "export_ensemble"] == [f"{E}/data/fig5/exp_cn_all_a.dat"], jobs
+EOF
+ok "a state point with seeds [1, 2]: two run jobs, one ensemble summary, one combined export"
+"${SMK[@]}" "${ENS_TARGETS[@]}" > "$T/ens.log" 2>&1 || { tail -30 "$T/ens.log" >&2; fail "ensemble workflow"; }
+SMK=("${SMK_SAVED[@]}")
+for s in 1 2; do
+  "$ENGINE" export "$E/runs/L10x5x20_e0.92_nu0.400_s$s.h5" cn_all > "$T/ens_cn_s$s.dat" || fail "export s$s"
+done
+python3 - "$E" "$T" <<'EOF' || fail "ensemble: combined tables"
+import math, statistics, sys
+sys.path.insert(0, "workflow/scripts")
+from tablelib import read_table
+E, T = sys.argv[1:]
+def summary(path):
+    return {s[0]: (float(s[1]), float(s[2])) for s in (l.split() for l in open(path))
+            if s and not s[0].startswith("#")}
+m = [summary(f"{E}/summaries/L10x5x20_e0.92_nu0.400_s{s}.txt") for s in (1, 2)]
+t = read_table(f"{E}/data/fig5/sim_a.dat")
+close = lambda a, b: abs(a - b) <= 1e-8 * max(abs(a), abs(b), 1e-300)
+for c in ("temperature", "collisional_temperature", "cn_interval_temperature", "cn_interval_fraction"):
+    (x1, s1), (x2, s2) = m[0][c], m[1][c]
+    x, s = t.col(c)[0], t.col(c + "_err")[0]
+    assert x1 != x2, f"{c}: the seeds give the same value"
+    assert close(x, (x1 + x2) / 2), (c, x, x1, x2)
+    assert close(s, math.sqrt(s1 ** 2 + s2 ** 2) / 2), (c, s, s1, s2)
+    print(f"  {c}: {x1:.6g} ± {s1:.3g} and {x2:.6g} ± {s2:.3g} -> {x:.6g} ± {s:.3g}")
+summ = open(f"{E}/ensembles/L10x5x20_e0.92_nu0.400_s1+2.txt").read()
+assert "# consistency temperature: chi2/dof = " in summ, summ[:500]
+# the c_n histogram: on the first seed's bins, every bin combined from both seeds
+h, h1, h2 = (read_table(p) for p in (f"{E}/data/fig5/exp_cn_all_a.dat", f"{T}/ens_cn_s1.dat",
+                                     f"{T}/ens_cn_s2.dat"))
+assert h.col("cn_lo") == h1.col("cn_lo") and h.col("cn_hi") == h1.col("cn_hi"), "not seed 1's bins"
+assert any(c.startswith("# consistency P: chi2/dof = ") for c in h.comments), h.comments
+ratio = statistics.median(s / s1 for s, s1 in zip(h.col("P_err"), h1.col("P_err")) if s1 > 0)
+assert 0.5 < ratio < 0.85, f"median error ratio combined/seed 1 = {ratio} (expected about 1/sqrt 2)"
+mass = lambda t: sum(p * (b - a) for a, b, p in zip(t.col("cn_lo"), t.col("cn_hi"), t.col("P")))
+assert abs(mass(h) - (mass(h1) + mass(h2)) / 2) < 0.01, (mass(h), mass(h1), mass(h2))
+print(f"  c_n histogram: median error ratio to one seed {ratio:.3f}, probability {mass(h):.4f}")
+EOF
+ok "ensemble tables: mean of the two seeds, error sqrt(s1^2 + s2^2)/2, chi2/dof reported"
 
 echo "all $pass workflow tests passed in ${SECONDS} s"
