@@ -3,6 +3,7 @@
 #
 #   snakemake --cores all                          full size (workflow/config/full.yaml)
 #   snakemake --profile workflow/profiles/quick     quick configuration (CI)
+#   snakemake --profile workflow/profiles/slurm     on a SLURM cluster (simulations via sbatch)
 #   targets: all (default), fig1 ... fig8, check, report, update_baselines (deliberate only)
 
 from snakemake.utils import min_version
@@ -41,6 +42,21 @@ localrules:
     fig6,
     fig7,
     fig8,
+    # cheap rules (seconds each: tables, plots, checks, report) run where Snakemake runs; under
+    # the SLURM profile only the simulations (rule run) go through sbatch, so the workflow does not
+    # wait for the scheduler and its status polling on each of some 80 small jobs
+    summary,
+    manifest,
+    sim_table,
+    kt_table,
+    ktgrid_table,
+    export_table,
+    plot,
+    check_figure,
+    check,
+    claims,
+    report,
+    update_baselines,
 
 
 rule all:

@@ -10,11 +10,20 @@ set -euo pipefail
 state=${EDMD_SLURM_DIR:-/tmp/edmd-slurm}
 cmd=${1:-start}
 
+# Stops only the daemons this script started, by the pid files it had them write.
+stop_pidfile() {
+  local f=$1 pid n=0
+  [ -s "$f" ] || return 0
+  pid=$(cat "$f")
+  kill "$pid" 2>/dev/null || { rm -f "$f"; return 0; }
+  while kill -0 "$pid" 2>/dev/null && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+  rm -f "$f"
+}
+
 stop() {
-  for d in slurmd slurmctld slurmdbd; do pkill -x "$d" 2>/dev/null || true; done
-  if [ -f "$state/mysql.pid" ]; then kill "$(cat "$state/mysql.pid")" 2>/dev/null || true; fi
-  pkill -x munged 2>/dev/null || true
-  sleep 1
+  for d in slurmd slurmctld slurmdbd; do stop_pidfile "$state/$d.pid"; done
+  stop_pidfile "$state/mysql.pid"
+  stop_pidfile "$state/munged.pid"
 }
 
 if [ "$cmd" = stop ]; then stop; echo "slurm: stopped"; exit 0; fi
@@ -39,7 +48,7 @@ mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024 ))
 [ -f /etc/munge/munge.key ] || { dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none; }
 chmod 400 /etc/munge/munge.key
 chown root:root /etc/munge/munge.key /run/munge /var/log/munge /var/lib/munge
-munged --force
+munged --force --pid-file="$state/munged.pid"
 
 # MariaDB on a private socket and port.
 if [ ! -d "$state/mysql/mysql" ]; then

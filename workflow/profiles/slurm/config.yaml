@@ -1,7 +1,10 @@
-# snakemake --profile workflow/profiles/slurm : every job through sbatch (Snakemake 7.21 --slurm).
+# snakemake --profile workflow/profiles/slurm : the simulations (rule run) through sbatch
+# (Snakemake 7.21 --slurm); every other rule is a localrule (seconds each: summaries, tables,
+# plots, checks, report) and runs where Snakemake runs.
 # Site settings to adapt: slurm_account and slurm_partition (here those of the single-node test
-# cluster of tests/slurm/). Run rules estimate their own runtime (minutes), mem_mb and
-# cpus_per_task from N and the run length (run_resources in workflow/rules/runs.smk).
+# cluster of tests/slurm/), and the status polling below. Run jobs estimate their own runtime
+# (minutes), mem_mb and cpus_per_task from N and the run length (run_resources in
+# workflow/rules/common.smk).
 configfile: [workflow/config/full.yaml]
 slurm: true
 jobs: 100
@@ -10,6 +13,10 @@ default-resources:
   - slurm_partition=debug
   - runtime=20
   - mem_mb=500
+# at most one sacct call per second (Snakemake 7.21 polls each running job with sacct; its own
+# default for --slurm is one call per 33 s, i.e. ~33 s of waiting per job). Lower it on a busy
+# cluster whose admins ask for fewer calls (e.g. 0.1).
+max-status-checks-per-second: 1
 latency-wait: 60
 retries: 1
 rerun-incomplete: true
