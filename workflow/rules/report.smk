@@ -33,6 +33,7 @@ rule report:
         manifest=f"{R}/runs.json",
         summaries=[summary_file(rid) for rid in sorted(RUNS)],
         benchmarks=[f"{R}/benchmarks/runs/{rid}.tsv" for rid in sorted(RUNS)],
+        ensembles=ensemble_targets(),
         template=config["report"]["template"],
         captions=config["report"]["claims"],
         engine=ENGINE,

@@ -164,6 +164,38 @@ def md_to_html(md, title):
             f"<style>{style}</style></head><body>\n" + "\n".join(out) + "\n</body></html>\n")
 
 
+def ensembles_text(R):
+    """The ensembles' consistency (results/<name>/ensembles/consistency.txt, written only when
+    the configuration has state points with several seeds), one row per combined file."""
+    path = f"{R}/ensembles/consistency.txt"
+    if not os.path.exists(path):
+        return ""
+    per = {}
+    for line in open(path):
+        f = line.split()
+        if not f or f[0].startswith("#") or len(f) != 7:
+            continue
+        e = per.setdefault(f[0], {"n": 0, "chi2": 0.0, "dof": 0, "pmin": 1.0, "worst": "", "flag": 0})
+        e["n"] += 1
+        e["chi2"] += float(f[2])
+        e["dof"] += int(f[3])
+        e["flag"] += int(f[6])
+        if float(f[5]) <= e["pmin"]:
+            e["pmin"], e["worst"] = float(f[5]), f[1]
+    rows = ["| combined file | quantities | Σχ² / Σdof | smallest p (quantity) | p < 0.001 |",
+            "|---|---|---|---|---|"]
+    for name, e in sorted(per.items()):
+        rows.append(f"| `{os.path.relpath(name, R)}` | {e['n']} | {e['chi2']:.4g} / {e['dof']} = "
+                    f"{e['chi2'] / e['dof']:.3g} | {e['pmin']:.3g} ({e['worst']}) | {e['flag']} |")
+    return ("**Ensembles.** State points run with several seeds are combined from the seeds' "
+            "`edmd summary` and `edmd export` outputs (workflow/README.md, \"Ensembles\"). "
+            "Consistency of the seeds' scatter with their batch-means errors: χ² about the "
+            "inverse-variance mean, n − 1 degrees of freedom per quantity (per bin for tables); "
+            "the quantities of one state point are correlated (T, the stresses and Γ move "
+            "together), so their χ² are not independent. Details: "
+            f"`{path}`.\n\n" + "\n".join(rows))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--name", required=True)
@@ -237,6 +269,10 @@ def main():
     runs_text = (f"{len(runs)} runs; total wall time of the runs {hms(total_wall)}, CPU time "
                  f"{hms(total_cpu)} (the elapsed time of the whole workflow is shorter when jobs "
                  "run in parallel).\n\n" + "\n".join(rows))
+
+    ens = ensembles_text(R)
+    if ens:
+        runs_text += "\n\n" + ens
 
     # --- figures ------------------------------------------------------------------------------
     by_fig = {}

@@ -341,5 +341,12 @@ assert abs(mass(h) - (mass(h1) + mass(h2)) / 2) < 0.01, (mass(h), mass(h1), mass
 print(f"  c_n histogram: median error ratio to one seed {ratio:.3f}, probability {mass(h):.4f}")
 EOF
 ok "ensemble tables: mean of the two seeds, error sqrt(s1^2 + s2^2)/2, chi2/dof reported"
+if [ "$STUB" = 1 ]; then  # the whole ensemble workflow's report (cheap with the stub only)
+  "${SMK_SAVED[0]}" --configfile "$T/ens.yaml" --profile workflow/profiles/quick --cores "$CORES" \
+    report > "$T/ens_report.log" 2>&1 || { tail -30 "$T/ens_report.log" >&2; fail "ensemble report"; }
+  grep -q '^| `ensembles/L10x5x20_e0.92_nu0.400_s1+2.txt` | ' "$E/report/report.md" \
+    || fail "the report shows no ensemble consistency"
+  ok "ensemble workflow: consistency table written and shown in the report"
+fi
 
 echo "all $pass workflow tests passed in ${SECONDS} s"
