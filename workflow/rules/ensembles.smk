@@ -7,6 +7,11 @@
 
 import re
 
+
+def ensemble_tmp(table):
+    """Scratch path of one ensemble table's members (removed when the table is written)."""
+    return f"{R}/ensembles/.tmp_{table.replace('/', '_')}"
+
 if ENSEMBLES:
 
     localrules:
@@ -70,9 +75,9 @@ if ENS_EXP_TABLES:
             args=lambda w: ens_exp_args(w),
             label=ens_exp_label,
             weights=ENSEMBLE_WEIGHTS,
-            tmp=lambda w: f"{R}/ensembles/tmp/{w.table}",
+            tmp=lambda w: ensemble_tmp(w.table),
             members=lambda w, input: " ".join(
-                f"{R}/ensembles/tmp/{w.table}/{Path(f).stem}.dat" for f in input.runs
+                f"{ensemble_tmp(w.table)}/{Path(f).stem}.dat" for f in input.runs
             ),
             py=PY,
         log:
@@ -103,12 +108,14 @@ if ENS_KT_TABLES:
         wildcard_constraints:
             table="|".join(re.escape(t) for t in ENS_KT_TABLES),
         params:
+            rows=lambda w: f"{ensemble_tmp(w.table)}.dat",
             py=PY,
         log:
             f"{R}/logs/data/{{table}}.log",
         conda:
             "../envs/tools.yaml"
         shell:
-            "{input.engine} theory --from {input.runs} > {output}.all 2> {log} && "
-            "{params.py} {input.script} rows --group nu,e --out {output} {output}.all 2>> {log} && "
-            "rm {output}.all"
+            "mkdir -p $(dirname {params.rows}) && "
+            "{input.engine} theory --from {input.runs} > {params.rows} 2> {log} && "
+            "{params.py} {input.script} rows --group nu,e --out {output} {params.rows} 2>> {log} && "
+            "rm {params.rows}"
