@@ -7,6 +7,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -444,6 +445,14 @@ def _ensemble_tables():
 
 
 ENS_EXP_TABLES, ENS_KT_TABLES = _ensemble_tables()
+# wildcard constraints of the ensemble rules: exactly these tables
+ENS_EXP_RE = "|".join(re.escape(t) for t in ENS_EXP_TABLES)
+ENS_KT_RE = "|".join(re.escape(t) for t in ENS_KT_TABLES)
+
+
+def ensemble_tmp(table):
+    """Scratch path of one ensemble table's members (removed when the table is written)."""
+    return f"{R}/ensembles/.tmp_{table.replace(os.sep, '_')}"
 
 
 def ens_exp_runs(w):

@@ -5,13 +5,6 @@
 # Nothing here exists for a configuration without ensembles: single-seed results are made by
 # the rules of runs.smk and datasets.smk alone, exactly as before.
 
-import re
-
-
-def ensemble_tmp(table):
-    """Scratch path of one ensemble table's members (removed when the table is written)."""
-    return f"{R}/ensembles/.tmp_{table.replace('/', '_')}"
-
 if ENSEMBLES:
 
     localrules:
@@ -70,7 +63,7 @@ if ENS_EXP_TABLES:
         output:
             f"{R}/data/{{table}}",
         wildcard_constraints:
-            table="|".join(re.escape(t) for t in ENS_EXP_TABLES),
+            table=ENS_EXP_RE,
         params:
             args=lambda w: ens_exp_args(w),
             label=ens_exp_label,
@@ -106,7 +99,7 @@ if ENS_KT_TABLES:
         output:
             f"{R}/data/{{table}}",
         wildcard_constraints:
-            table="|".join(re.escape(t) for t in ENS_KT_TABLES),
+            table=ENS_KT_RE,
         params:
             rows=lambda w: f"{ensemble_tmp(w.table)}.dat",
             py=PY,
