@@ -7,17 +7,35 @@
 // Events per collision by type, the neighbour-list statistics and the engine's memory per
 // particle (observers off) come with each case.
 //
+// Observer table (--observers): the paper workload (20 x 10 x 40, Lees–Edwards, gammadot = 1,
+// e = 0.92, nu = 0.40 and 0.58) from one relaxed state per nu, with production set up exactly as
+// `edmd run` does it (50 blocks, 20 samples per block, observers from the registry with their
+// defaults). Configurations: "bare" (no observer attached at all, the same samples), "off" (core
+// scalars only, what `edmd run` without --observe does), "off again" (the same, timed
+// separately: the resolution of the measurement), each of tcoll, cn, rdf, corr, profile alone,
+// and all five. Every configuration starts from the same particles, time and offset; the
+// configurations are interleaved within each repeat and the median over repeats of CPU ns per
+// collision, and of the paired cost relative to "off" of the same repeat, is reported (with its
+// range over the repeats, and the ratio of the fastest repeats, which is less sensitive to other
+// processes on a loaded machine), with the extra cost per snapshot and per collision (medians of
+// the paired differences). A first, untimed pass per configuration hashes every
+// collision (pair, time, momentum transfer; bit patterns) and the final state (positions,
+// velocities, time, collision count): observers never change the trajectory if all hashes agree.
+//
 // Scaling table (--scaling): elastic hard spheres at nu = 0.40 in a cubic periodic box from an
 // FCC start (melted during the warm-up), N = 864 ... 1 000 188: cost per collision, its ratio to
 // the smallest N, engine bytes per particle and the process's peak resident memory.
 //
 //   edmd_bench [--repeat 3] [--cpp 50] [--quick] [--case SUBSTRING] [--no-workload]
+//              [--observers] [--obs-repeat 5] [--obs-cpp 200]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
 //              [--skin S] [--life L] [--frame F] [--cell W]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <bit>
+#include <memory>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -26,6 +44,10 @@
 #include <string>
 #include <vector>
 
+#include "edmd/observers/corr.hpp"
+#include "edmd/observers/profile.hpp"
+#include "edmd/observers/rdf.hpp"
+#include "edmd/observers/registry.hpp"
 #include "edmd/observers/scalars.hpp"
 #include "edmd/prepare.hpp"
 #include "edmd/simulation.hpp"
@@ -159,6 +181,190 @@ void workload(int repeat, double cpp, const std::string& only) {
              peak_rss_mb());
 }
 
+// ---- Observer costs -------------------------------------------------------------------------
+
+// splitmix64-style mixing of 64-bit words into a running hash.
+struct Hash {
+  std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  void add(std::uint64_t v) noexcept {
+    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+  }
+  void add(double x) noexcept { add(std::bit_cast<std::uint64_t>(x)); }
+};
+
+// Hashes the event sequence: every collision's pair, time and momentum transfer (bit patterns).
+class EventHash : public Observer {
+ public:
+  void on_collision(const Collision& c) override {
+    hash.add((static_cast<std::uint64_t>(c.i) << 32) | c.j);
+    hash.add(c.t);
+    hash.add(c.dp[0]);
+    hash.add(c.dp[1]);
+    hash.add(c.dp[2]);
+  }
+  Hash hash;
+};
+
+struct RelaxedState {
+  Box box;
+  std::vector<Particle> p;
+  double t = 0, delta = 0;
+  double rate = 0;  // collisions per unit time in the relaxed state
+};
+
+RelaxedState relaxed_state(double nu, double e, std::uint64_t seed, double relax) {
+  RelaxedState s;
+  s.box = Box{{20, 10, 40}, 1.0};
+  Rng rng(seed);
+  auto p = compress_lubachevsky_stillinger(s.box, particle_count(s.box, nu), rng, 0.02);
+  impose_shear_flow(s.box, p, 100.0, rng);
+  Simulation sim(s.box, std::move(p), DynamicsParams{.restitution = e});
+  sim.run(StopCondition{.time = relax});
+  const double t0 = sim.time();
+  const std::uint64_t c0 = sim.counts().collisions;
+  sim.run(StopCondition{.collisions = 20 * sim.size() / 2});
+  s.rate = static_cast<double>(sim.counts().collisions - c0) / (sim.time() - t0);
+  sim.synchronise();
+  s.p = sim.particles();
+  s.t = sim.time();
+  s.delta = sim.delta();
+  return s;
+}
+
+const std::vector<std::string> kObserverNames = {"tcoll", "cn", "rdf", "corr", "profile"};
+
+struct ObsConfig {
+  std::string name;
+  bool scalars;
+  std::vector<std::string> observe;
+};
+
+struct ObsResult {
+  double cpu = 0;
+  std::uint64_t collisions = 0;
+  double snapshots = 0;  // snapshots taken by the snapshot observers of the configuration
+  std::uint64_t state = 0, events = 0;
+};
+
+ObsResult run_config(const RelaxedState& s, double e, const ObsConfig& k, double cpp, bool hash_events) {
+  Simulation sim(s.box, s.p, DynamicsParams{.restitution = e}, s.t, s.delta);
+  const std::size_t n = sim.size();
+  // As execute_run(): C N / 2 collisions in 50 blocks, 20 samples per block.
+  const auto total = static_cast<std::uint64_t>(std::ceil(cpp * static_cast<double>(n) / 2.0));
+  const std::uint64_t per_block = std::max<std::uint64_t>(1, (total + 49) / 50);
+  const double dt_sample = static_cast<double>(per_block) / s.rate / 20.0;
+  ScalarsObserver scalars(s.box, n, sim.time(), per_block);
+  if (k.scalars) {
+    sim.add_collision_observer(&scalars);
+    sim.add_sample_observer(&scalars);
+  }
+  sim.set_sample_interval(dt_sample);
+  const ObserverContext ctx{s.box, n, e, sim.time(), per_block, dt_sample, {}};
+  std::vector<std::unique_ptr<MeasurementObserver>> extra;
+  for (const auto& name : k.observe) {
+    extra.push_back(make_observer(name, ctx));
+    if (extra.back()->wants_collisions()) sim.add_collision_observer(extra.back().get());
+    if (extra.back()->wants_samples()) sim.add_sample_observer(extra.back().get());
+  }
+  EventHash eh;
+  if (hash_events) sim.add_collision_observer(&eh);
+  const std::uint64_t c0 = sim.counts().collisions;
+  const double t0 = cpu_seconds();
+  sim.run(StopCondition{.collisions = total});
+  ObsResult r;
+  r.cpu = cpu_seconds() - t0;
+  r.collisions = sim.counts().collisions - c0;
+  if (k.scalars) scalars.finish(sim.time());
+  for (auto& o : extra) {
+    o->finish(sim.time());
+    if (auto* q = dynamic_cast<RdfObserver*>(o.get())) r.snapshots += q->snapshots();
+    if (auto* q = dynamic_cast<CorrObserver*>(o.get())) r.snapshots += q->snapshots();
+    if (auto* q = dynamic_cast<ProfileObserver*>(o.get())) {
+      const auto& b = q->sums();
+      for (std::size_t i = 0; i < b.blocks(); ++i) r.snapshots += b.block(i)[0];  // column 0: snapshots
+    }
+  }
+  sim.clear_observers();
+  sim.synchronise();
+  Hash h;
+  for (const auto& a : sim.particles()) {
+    h.add(a.x);
+    h.add(a.y);
+    h.add(a.z);
+    h.add(a.vx);
+    h.add(a.vy);
+    h.add(a.vz);
+  }
+  h.add(sim.time());
+  h.add(static_cast<std::uint64_t>(sim.counts().collisions));
+  r.state = h.h;
+  r.events = eh.hash.h;
+  return r;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+void observer_costs(int repeat, double cpp) {
+  std::vector<ObsConfig> cfg = {{"bare (nothing attached)", false, {}},
+                                {"off (core scalars)", true, {}},
+                                {"off again", true, {}}};
+  for (const auto& o : kObserverNames) cfg.push_back({o, true, {o}});
+  cfg.push_back({"all five", true, kObserverNames});
+  fmt::print("Observer costs: 20x10x40, Lees–Edwards, gammadot = 1, e = 0.92; production of {} collisions per "
+             "particle as in `edmd run` (50 blocks, 20 samples per block), observers at their defaults; every "
+             "configuration starts from the same relaxed state (seed 1, 30 strain units + 10 collisions per "
+             "particle); configurations interleaved, median of {} repeats (CPU time of this thread). "
+             "Load average at start: {}\n\n",
+             cpp, repeat, load_average());
+  fmt::print("| nu | configuration | snapshots/run | ns/coll (CPU) | cost vs off | (range over repeats) | min vs min | "
+             "extra per snapshot (ms) | extra per collision (ns) | final state, event hash = off's |\n"
+             "|---|---|---|---|---|---|---|---|---|---|\n");
+  for (double nu : {0.40, 0.58}) {
+    const double e = 0.92;
+    const RelaxedState s = relaxed_state(nu, e, 1, 30.0);
+    const std::size_t nk = cfg.size();
+    std::vector<ObsResult> check(nk);
+    for (std::size_t k = 0; k < nk; ++k) check[k] = run_config(s, e, cfg[k], cpp, true);  // untimed: hashes
+    std::vector<std::vector<ObsResult>> res(nk);
+    for (int r = 0; r < repeat; ++r)
+      for (std::size_t k = 0; k < nk; ++k) res[k].push_back(run_config(s, e, cfg[k], cpp, false));
+    const std::size_t off = 1;
+    for (std::size_t k = 0; k < nk; ++k) {
+      std::vector<double> ns, rel, extra;
+      double amin = 1e300, bmin = 1e300;
+      for (int r = 0; r < repeat; ++r) {
+        const auto& a = res[k][r];
+        const auto& b = res[off][r];
+        ns.push_back(1e9 * a.cpu / static_cast<double>(a.collisions));
+        rel.push_back(a.cpu / b.cpu - 1.0);
+        extra.push_back(a.cpu - b.cpu);
+        amin = std::min(amin, a.cpu);
+        bmin = std::min(bmin, b.cpu);
+      }
+      const bool same = check[k].state == check[off].state && check[k].events == check[off].events &&
+                        res[k][0].state == check[off].state;
+      const double snaps = res[k][0].snapshots;
+      const double dx = median(extra);
+      const auto [rmin, rmax] = std::minmax_element(rel.begin(), rel.end());
+      fmt::print("| {:.2f} | {} | {} | {:.0f} | {:+.1f}% | {:+.1f}..{:+.1f}% | {:+.1f}% | {} | {:.1f} | {} |\n", nu,
+                 cfg[k].name, snaps > 0 ? fmt::format("{:.0f}", snaps) : "-", median(ns), 100.0 * median(rel),
+                 100.0 * *rmin, 100.0 * *rmax, 100.0 * (amin / bmin - 1.0),
+                 snaps > 0 ? fmt::format("{:.2f}", 1e3 * dx / snaps) : "-",
+                 1e9 * dx / static_cast<double>(res[k][0].collisions),
+                 same ? fmt::format("yes ({:016x})", check[k].events) : "NO");
+      std::fflush(stdout);
+    }
+  }
+  fmt::print("\nLoad average at end: {}\n\n", load_average());
+}
+
 // FCC lattice of 4 m^3 spheres filling a cubic box at packing fraction nu, Maxwellian velocities.
 std::vector<Particle> fcc(int m, double nu, Box& box, std::uint64_t seed) {
   const std::size_t n = 4 * static_cast<std::size_t>(m) * m * m;
@@ -221,7 +427,9 @@ void scaling(std::size_t nmax, double cpp) {
 int main(int argc, char** argv) {
   int repeat = 3;
   double cpp = 50.0, scaling_cpp = 10.0;
-  bool run_workload = true, run_scaling = false;
+  bool run_workload = true, run_scaling = false, run_observers = false;
+  int obs_repeat = 5;
+  double obs_cpp = 200.0;
   std::size_t scaling_max = 1100000;
   std::string only;
   for (int a = 1; a < argc; ++a) {
@@ -234,6 +442,9 @@ int main(int argc, char** argv) {
     } else if (arg("--case")) only = argv[++a];
     else if (!std::strcmp(argv[a], "--no-workload")) run_workload = false;
     else if (!std::strcmp(argv[a], "--scaling")) run_scaling = true;
+    else if (!std::strcmp(argv[a], "--observers")) run_observers = true;
+    else if (arg("--obs-repeat")) obs_repeat = std::atoi(argv[++a]);
+    else if (arg("--obs-cpp")) obs_cpp = std::atof(argv[++a]);
     else if (arg("--scaling-max")) scaling_max = static_cast<std::size_t>(std::atof(argv[++a]));
     else if (arg("--scaling-cpp")) scaling_cpp = std::atof(argv[++a]);
     else if (arg("--skin")) {
@@ -251,10 +462,12 @@ int main(int argc, char** argv) {
     } else {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
+                 "                  [--observers] [--obs-repeat R] [--obs-cpp C]\n"
                  "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W]\n");
       return 2;
     }
   }
   if (run_workload) workload(repeat, cpp, only);
+  if (run_observers) observer_costs(obs_repeat, obs_cpp);
   if (run_scaling) scaling(scaling_max, scaling_cpp);
 }
