@@ -13,14 +13,16 @@
 // defaults). Configurations: "bare" (no observer attached at all, the same samples), "off" (core
 // scalars only, what `edmd run` without --observe does), "off again" (the same, timed
 // separately: the resolution of the measurement), each of tcoll, cn, rdf, corr, profile alone,
-// and all five. Every configuration starts from the same particles, time and offset; the
-// configurations are interleaved within each repeat and the median over repeats of CPU ns per
-// collision, and of the paired cost relative to "off" of the same repeat, is reported (with its
-// range over the repeats, and the ratio of the fastest repeats, which is less sensitive to other
-// processes on a loaded machine), with the extra cost per snapshot and per collision (medians of
-// the paired differences). A first, untimed pass per configuration hashes every
-// collision (pair, time, momentum transfer; bit patterns) and the final state (positions,
-// velocities, time, collision count): observers never change the trajectory if all hashes agree.
+// all five, and rdf, corr, profile with a snapshot interval of 1e6 collisions per particle (one
+// snapshot: what remains is their per-collision part). Every configuration starts from the same
+// particles, time and offset; the configurations are interleaved within each repeat; reported
+// are the medians over repeats of CPU ns per collision and of the cost relative to "off" of the
+// same repeat (with its range over the repeats, and the ratio of the fastest repeats, which is
+// less sensitive to other processes on a loaded machine), and the extra cost per snapshot and
+// per collision (medians of the paired differences). A first, untimed pass per configuration
+// hashes every collision (pair, time, momentum transfer; bit patterns) and the final state
+// (positions, velocities, time, collision count): observers never change the trajectory if all
+// hashes agree with those of "off".
 //
 // Scaling table (--scaling): elastic hard spheres at nu = 0.40 in a cubic periodic box from an
 // FCC start (melted during the warm-up), N = 864 ... 1 000 188: cost per collision, its ratio to
@@ -41,6 +43,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -240,6 +243,7 @@ struct ObsConfig {
   std::string name;
   bool scalars;
   std::vector<std::string> observe;
+  std::map<std::string, double> options = {};  // --observer-param
 };
 
 struct ObsResult {
@@ -262,7 +266,7 @@ ObsResult run_config(const RelaxedState& s, double e, const ObsConfig& k, double
     sim.add_sample_observer(&scalars);
   }
   sim.set_sample_interval(dt_sample);
-  const ObserverContext ctx{s.box, n, e, sim.time(), per_block, dt_sample, {}};
+  const ObserverContext ctx{s.box, n, e, sim.time(), per_block, dt_sample, k.options};
   std::vector<std::unique_ptr<MeasurementObserver>> extra;
   for (const auto& name : k.observe) {
     extra.push_back(make_observer(name, ctx));
@@ -317,6 +321,10 @@ void observer_costs(int repeat, double cpp) {
                                 {"off again", true, {}}};
   for (const auto& o : kObserverNames) cfg.push_back({o, true, {o}});
   cfg.push_back({"all five", true, kObserverNames});
+  // The snapshot observers with (almost) no snapshots: only the first sample's. What remains is
+  // their per-collision part (a counter) plus one snapshot.
+  for (const char* o : {"rdf", "corr", "profile"})
+    cfg.push_back({fmt::format("{} every=1e6 (1 snapshot)", o), true, {o}, {{fmt::format("{}.every", o), 1e6}}});
   fmt::print("Observer costs: 20x10x40, Lees–Edwards, gammadot = 1, e = 0.92; production of {} collisions per "
              "particle as in `edmd run` (50 blocks, 20 samples per block), observers at their defaults; every "
              "configuration starts from the same relaxed state (seed 1, 30 strain units + 10 collisions per "
