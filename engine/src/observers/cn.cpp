@@ -13,21 +13,31 @@ namespace edmd {
 CnObserver::CnObserver(const ObserverContext& ctx, const CnParams& p)
     : obs::BlockedObserver(ctx, kBins + 2 * p.bins), p_(p),
       memory_(p.memory_time > 0.0 ? p.memory_time : obs::time_unit(ctx.box)), t_warm_(ctx.t_start + memory_),
-      recent_(ctx.n) {
+      slot_partner_(ctx.n * kSlots, 0), slot_time_(ctx.n * kSlots, 0.0), used_(ctx.n, 0), overflow_(ctx.n),
+      next_sweep_(ctx.t_start + memory_) {
   if (p_.bins == 0 || !(p_.width_over_sqrt_t > 0.0)) throw InputError("cn: bins and bin width must be positive");
   pending_.reserve(std::max<std::size_t>(1, p_.calibration_collisions));
 }
 
-void CnObserver::prune(std::vector<Recent>& v, double t) {
-  for (std::size_t k = 0; k < v.size();) {
-    if (t - v[k].t > memory_) {
-      v[k] = v.back();
-      v.pop_back();
-      --entries_;
-    } else {
-      ++k;
-    }
+void CnObserver::sweep(double t) {
+  for (std::size_t i = 0; i < used_.size(); ++i) {
+    std::uint32_t* pp = &slot_partner_[i * kSlots];
+    double* tt = &slot_time_[i * kSlots];
+    std::uint32_t w = 0;
+    for (std::uint32_t s = 0; s < used_[i]; ++s)
+      if (t - tt[s] <= memory_) {
+        pp[w] = pp[s];
+        tt[w] = tt[s];
+        ++w;
+      }
+    entries_ -= used_[i] - w;
+    used_[i] = static_cast<std::uint8_t>(w);
+    auto& v = overflow_[i];
+    const std::size_t before = v.size();
+    std::erase_if(v, [&](const Recent& r) { return t - r.t > memory_; });
+    entries_ -= before - v.size();
   }
+  next_sweep_ = t + memory_;
 }
 
 void CnObserver::add(double c, bool eligible, bool interval, double* row) {
@@ -52,24 +62,47 @@ void CnObserver::add(double c, bool eligible, bool interval, double* row) {
 
 void CnObserver::on_collision(const Collision& c) {
   const double t = c.t;
-  auto& vi = recent_[c.i];
-  auto& vj = recent_[c.j];
-  prune(vi, t);
-  prune(vj, t);
+  if (t >= next_sweep_) sweep(t);
   const std::uint32_t lo = std::min(c.i, c.j), hi = std::max(c.i, c.j);
-  auto& v = recent_[lo];
+  std::uint32_t* pp = &slot_partner_[static_cast<std::size_t>(lo) * kSlots];
+  double* tt = &slot_time_[static_cast<std::size_t>(lo) * kSlots];
+  const std::uint32_t n = used_[lo];
   double last = -std::numeric_limits<double>::infinity();
-  bool found = false;
-  for (auto& r : v)
-    if (r.partner == hi) {
-      last = r.t;
-      r.t = t;
-      found = true;
+  std::uint32_t hit = kSlots, stale = kSlots;
+  for (std::uint32_t s = 0; s < n; ++s) {
+    if (pp[s] == hi) {
+      hit = s;
       break;
     }
-  if (!found) {
-    v.push_back({hi, t});
-    peak_entries_ = std::max(peak_entries_, ++entries_);
+    if (stale == kSlots && t - tt[s] > memory_) stale = s;
+  }
+  if (hit < kSlots) {
+    last = tt[hit];
+    tt[hit] = t;
+  } else {
+    bool found = false;
+    for (auto& r : overflow_[lo])
+      if (r.partner == hi) {
+        last = r.t;
+        r.t = t;
+        found = true;
+        break;
+      }
+    if (!found) {
+      if (stale < kSlots) {  // a forgotten pair's slot
+        pp[stale] = hi;
+        tt[stale] = t;
+      } else {
+        if (n < kSlots) {
+          pp[n] = hi;
+          tt[n] = t;
+          used_[lo] = static_cast<std::uint8_t>(n + 1);
+        } else {
+          overflow_[lo].push_back({hi, t});
+        }
+        peak_entries_ = std::max(peak_entries_, ++entries_);
+      }
+    }
   }
   const bool eligible = t >= t_warm_;
   const bool interval = t - last > memory_;
@@ -182,18 +215,25 @@ void CnObserver::save_extra(ckpt::Writer& w, const std::string& prefix) const {
   w.put(prefix + "pending_c", pc);
   w.put(prefix + "pending_flags", pflags);
   w.put(prefix + "pending_block", pblock);
-  // The pair memory, flattened: per particle its entry count, then all entries in order.
-  std::vector<std::uint32_t> count(recent_.size()), partner;
+  // The pair memory, flattened: per particle its inline slots then its overflow, in order.
+  std::vector<std::uint32_t> count(used_.size()), inline_count(used_.size()), partner;
   std::vector<double> t;
   partner.reserve(entries_);
   t.reserve(entries_);
-  for (std::size_t i = 0; i < recent_.size(); ++i) {
-    count[i] = static_cast<std::uint32_t>(recent_[i].size());
-    for (const auto& e : recent_[i]) {
+  for (std::size_t i = 0; i < used_.size(); ++i) {
+    inline_count[i] = used_[i];
+    count[i] = static_cast<std::uint32_t>(used_[i] + overflow_[i].size());
+    for (std::uint32_t s = 0; s < used_[i]; ++s) {
+      partner.push_back(slot_partner_[i * kSlots + s]);
+      t.push_back(slot_time_[i * kSlots + s]);
+    }
+    for (const auto& e : overflow_[i]) {
       partner.push_back(e.partner);
       t.push_back(e.t);
     }
   }
+  w.put(prefix + "recent_inline", inline_count);
+  w.value(prefix + "next_sweep", next_sweep_);
   w.put(prefix + "recent_count", count);
   w.put(prefix + "recent_partner", partner);
   w.put(prefix + "recent_time", t);
@@ -208,20 +248,30 @@ void CnObserver::load_extra(const ckpt::Reader& r, const std::string& prefix) {
   const auto pflags = r.get<std::uint8_t>(prefix + "pending_flags");
   const auto pblock = r.get<std::uint64_t>(prefix + "pending_block");
   const auto count = r.get<std::uint32_t>(prefix + "recent_count");
+  const auto inline_count = r.get<std::uint32_t>(prefix + "recent_inline");
   const auto partner = r.get<std::uint32_t>(prefix + "recent_partner");
   const auto t = r.get<double>(prefix + "recent_time");
+  next_sweep_ = r.value<double>(prefix + "next_sweep");
   std::size_t total = 0;
-  for (auto c : count) total += c;
-  if (pflags.size() != pc.size() || pblock.size() != pc.size() || count.size() != recent_.size() ||
-      total != partner.size() || total != t.size())
+  bool ok = count.size() == used_.size() && inline_count.size() == used_.size();
+  for (std::size_t i = 0; ok && i < count.size(); ++i) {
+    total += count[i];
+    ok = inline_count[i] <= kSlots && inline_count[i] <= count[i];
+  }
+  if (!ok || pflags.size() != pc.size() || pblock.size() != pc.size() || total != partner.size() || total != t.size())
     throw IoError(r.source() + ": checkpoint state of the cn observer does not fit this run");
   pending_.clear();
   for (std::size_t k = 0; k < pc.size(); ++k)
     pending_.push_back({pc[k], (pflags[k] & 1) != 0, (pflags[k] & 2) != 0, static_cast<std::size_t>(pblock[k])});
   std::size_t at = 0;
-  for (std::size_t i = 0; i < recent_.size(); ++i) {
-    recent_[i].clear();
-    for (std::uint32_t k = 0; k < count[i]; ++k, ++at) recent_[i].push_back({partner[at], t[at]});
+  for (std::size_t i = 0; i < used_.size(); ++i) {
+    used_[i] = static_cast<std::uint8_t>(inline_count[i]);
+    for (std::uint32_t s = 0; s < inline_count[i]; ++s, ++at) {
+      slot_partner_[i * kSlots + s] = partner[at];
+      slot_time_[i * kSlots + s] = t[at];
+    }
+    overflow_[i].clear();
+    for (std::uint32_t k = inline_count[i]; k < count[i]; ++k, ++at) overflow_[i].push_back({partner[at], t[at]});
   }
 }
 

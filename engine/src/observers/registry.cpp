@@ -17,19 +17,20 @@ const std::vector<ObserverInfo>& observer_catalogue() {
   static const std::vector<ObserverInfo> c{
       {"tcoll",
        "collisional temperature T_coll = <c_n^2>/4, g0_measured(nu; T, omega0) and g0_measured_coll(nu; T_coll, "
-       "omega0) (Figs. 2b, 3, 4); a few flops per collision, < 1% of the production time"},
+       "omega0) (Figs. 2b, 3, 4); a few flops per collision, +0-2% production time (measured, edmd_bench --observers)"},
       {"cn",
        "histograms P_all(|c_n|) and P_interval(|c_n|) (pair did not collide during the preceding 1/gammadot) "
-       "(Figs. 5, 6); a scan of the recent partners per collision, ~5% of the production time"},
+       "(Figs. 5, 6); a look-up in the recent partners per collision, +10-13% production time"},
       {"rdf",
        "radial distribution g(r), bins 0.001 up to r = 1.1 then 0.01 up to 4, and its contact peak (Fig. 2a); a "
-       "snapshot every 20 collisions per particle, ~11% of the production time"},
+       "snapshot every 20 collisions per particle (17-30 ms each at N ~ 9000), +23% (nu 0.40) to +63% (nu 0.58) "
+       "production time"},
       {"corr",
        "spatial velocity correlations C^(g)_ab(R), all 27 components, R <= 10 in steps of 0.1 (Fig. 7); a "
-       "snapshot every 2 collisions per particle, ~9% of the production time"},
+       "snapshot every 2 collisions per particle (1.6-2.4 ms each at N ~ 9000), +19% (nu 0.40) to +42% (nu 0.58)"},
       {"profile",
        "profiles of nu, u_x and T along z (20 slabs) and the uniformity verdict (uniform, uniformity_*); a "
-       "snapshot every collision per particle, ~3% of the production time"},
+       "snapshot every collision per particle (0.2 ms each at N ~ 9000), +4-7% production time"},
   };
   return c;
 }

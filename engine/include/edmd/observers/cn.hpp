@@ -67,7 +67,13 @@ class CnObserver : public obs::BlockedObserver {
     bool eligible, interval;
     std::size_t block;
   };
-  void prune(std::vector<Recent>& v, double t);
+  // Pairs that collided within the memory time, kept at the lower index of the pair: kSlots
+  // inline slots per particle (one or two cache lines: about 5 live pairs per particle at
+  // nu = 0.58) and a rarely used overflow list. An entry older than the memory time counts as
+  // forgotten when it is looked up and its slot is reused; a sweep every memory time removes
+  // the rest, so at most the pairs of the last two memory times are held.
+  static constexpr std::uint32_t kSlots = 8;
+  void sweep(double t);
   void add(double c, bool eligible, bool interval, double* row);
   void calibrate();
 
@@ -76,7 +82,11 @@ class CnObserver : public obs::BlockedObserver {
   double t_warm_;
   double width_ = 0.0;  // 0 until calibrated
   double t_cal_ = 0.0;
-  std::vector<std::vector<Recent>> recent_;
+  std::vector<std::uint32_t> slot_partner_;  // n * kSlots
+  std::vector<double> slot_time_;            // n * kSlots
+  std::vector<std::uint8_t> used_;           // slots in use per particle
+  std::vector<std::vector<Recent>> overflow_;
+  double next_sweep_;
   std::size_t entries_ = 0, peak_entries_ = 0;
   std::vector<Pending> pending_;
 };
