@@ -32,21 +32,25 @@ start=$(date +%s%N)
 ref_ms=$(( ($(date +%s%N) - start) / 1000000 ))
 echo "reference run: ${ref_ms} ms"
 
-# 1. SIGKILL at random moments.
+# 1. SIGKILL at random moments: each attempt waits until its process has written a checkpoint
+#    (so that it got past the preparation, whose length depends on the machine's load), then
+#    kills it after a further seeded random delay of 0-20% of the reference run.
 RANDOM=20261215
-kills=0 resumed=0
+kills=0
 for k in 1 2 3 4 5; do
-  # 5-25% of the reference run each: several kills land in the relaxation and the production.
-  delay=$(awk -v r=$((RANDOM % 1000)) -v t="$ref_ms" 'BEGIN { printf "%.3f", (0.05 + 0.2 * r / 1000) * t / 1000 }')
-  had=$([ -f a.h5.checkpoint ] && echo 1 || echo 0)
+  touch marker
   "$EDMD" run "${ARGS[@]}" --out a.h5 --checkpoint-wall 0.05 2>>a.log &
   pid=$!
+  for _ in $(seq 1200); do
+    { [ a.h5.checkpoint -nt marker ] || ! kill -0 "$pid" 2>/dev/null; } && break
+    sleep 0.05
+  done
+  delay=$(awk -v r=$((RANDOM % 1000)) -v t="$ref_ms" 'BEGIN { printf "%.3f", 0.2 * r / 1000 * t / 1000 }')
   sleep "$delay"
   if kill -9 "$pid" 2>/dev/null; then kills=$((kills + 1)); fi
   wait "$pid" 2>/dev/null || true
-  if [ -f a.h5 ]; then echo "run $k finished before its kill after ${delay} s"; break; fi
-  resumed=$((resumed + had))
-  echo "kill $k after ${delay} s: checkpoint $([ -f a.h5.checkpoint ] && echo present || echo absent)"
+  if [ -f a.h5 ]; then echo "run $k finished before its kill"; break; fi
+  echo "kill $k, ${delay} s after its first checkpoint"
 done
 [ -f a.h5 ] || "$EDMD" run "${ARGS[@]}" --out a.h5 --checkpoint-wall 0.05 2>>a.log
 resumes=$(grep -c "resuming from checkpoint" a.log || true)
