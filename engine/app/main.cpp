@@ -97,9 +97,7 @@ int cmd_theory_from(const std::vector<std::string>& files) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int cli_main(int argc, char** argv) {
   CLI::App app{fmt::format(
       "edmd {} ({}): event-driven MD of smooth inelastic hard spheres under Lees-Edwards shear.\n"
       "Reduced units: sphere diameter sigma = 1, mass m = 1, shear rate gammadot = 1 (time in 1/gammadot);\n"
@@ -184,7 +182,7 @@ int main(int argc, char** argv) {
 
   std::string ex_file, ex_what, ex_components;
   std::string ex_desc = "table to write:";
-  for (const auto& [name, d] : edmd::export_catalogue()) ex_desc += "\n  " + name + ": " + d;
+  for (const auto& [name, d] : edmd::export_catalogue()) ex_desc += fmt::format("\n  {}: {}", name, d);
   auto* exp = app.add_subcommand("export", "write a gnuplot-ready text table (header names columns and units) from a run file");
   exp->add_option("file", ex_file, "run file (.h5)")->required();
   exp->add_option("what", ex_what, ex_desc)->required();
@@ -268,4 +266,19 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+// Anything the command line itself throws outside its handlers (setting up the parser, a bad
+// allocation) is reported like every other error instead of terminating the process.
+int main(int argc, char** argv) {
+  try {
+    return cli_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "edmd: error: %s\n", e.what());
+  } catch (...) {
+    std::fputs("edmd: error: unknown exception\n", stderr);
+  }
+  return 1;
 }

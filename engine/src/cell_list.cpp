@@ -28,9 +28,11 @@ CellList::CellList(const Box& box) : sheared_(box.shear_rate != 0.0) {
   for (int iz = 0; iz < n_[2]; ++iz)
     for (int iy = 0; iy < n_[1]; ++iy)
       for (int ix = 0; ix < n_[0]; ++ix) coords_[index(ix, iy, iz)] = {ix, iy, iz};
-  wrapx_.resize(static_cast<std::size_t>(5 * n_[0]));
-  for (int i = -2 * n_[0]; i < 3 * n_[0]; ++i)
-    wrapx_[static_cast<std::size_t>(i + 2 * n_[0])] = ((i % n_[0]) + n_[0]) % n_[0];
+  wrapx_.resize(5 * static_cast<std::size_t>(n_[0]));
+  for (std::size_t k = 0; k < wrapx_.size(); ++k) {
+    const int i = static_cast<int>(k) - 2 * n_[0];
+    wrapx_[k] = ((i % n_[0]) + n_[0]) % n_[0];
+  }
   block_.assign(static_cast<std::size_t>(ncells()), Block{});
 }
 

@@ -3,6 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
+#include <bit>
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
@@ -29,7 +31,17 @@ std::string errno_text(int err) { return std::error_code(err, std::generic_categ
 
 template <class T>
 void append(std::string& s, const T& v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  const auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(v);
+  s.append(bytes.data(), bytes.size());
+}
+
+// Reads the bytes of one T (the inverse of append).
+template <class T>
+bool read_value(std::istream& in, T& v) {
+  std::array<char, sizeof(T)> bytes{};
+  if (!in.read(bytes.data(), bytes.size())) return false;
+  v = std::bit_cast<T>(bytes);
+  return true;
 }
 
 // Writes all of `data` to fd; returns 0 or errno (a short write on a full disk is ENOSPC).
@@ -127,16 +139,16 @@ Reader read_file(const std::string& path) {
   std::uint64_t len = 0;
   if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
     throw IoError(path + ": not an edmd checkpoint");
-  if (!in.read(reinterpret_cast<char*>(&len), sizeof len) || len > kMaxPayload)
+  if (!read_value(in, len) || len > kMaxPayload)
     throw IoError(path + ": corrupt checkpoint (bad length)");
   std::string payload(len, '\0');
   std::uint64_t hash = 0;
   if (!in.read(payload.data(), static_cast<std::streamsize>(len)) ||
-      !in.read(reinterpret_cast<char*>(&hash), sizeof hash))
+      !read_value(in, hash))
     throw IoError(path + ": truncated checkpoint");
   if (in.peek() != std::char_traits<char>::eof()) throw IoError(path + ": corrupt checkpoint (trailing bytes)");
   if (fnv1a(payload) != hash) throw IoError(path + ": corrupt checkpoint (checksum mismatch)");
-  return Reader(std::move(payload), path);
+  return {std::move(payload), path};
 }
 
 }  // namespace edmd::ckpt

@@ -212,8 +212,9 @@ void export_corr(Context& c, const ExportOptions& opt) {
       const bool have = k < R[q.g].size() && P[q.g][k] > 0.0;
       if (k < R[q.g].size()) Rk = R[q.g][k];
       any = any || have;
-      v.push_back(have ? C[q.g][9 * k + 3 * q.a + q.b] : kNan);
-      v.push_back(have ? E[q.g][9 * k + 3 * q.a + q.b] : kNan);
+      const std::size_t at = 9 * k + 3 * static_cast<std::size_t>(q.a) + static_cast<std::size_t>(q.b);
+      v.push_back(have ? C[q.g][at] : kNan);
+      v.push_back(have ? E[q.g][at] : kNan);
     }
     if (!any) continue;
     v.insert(v.begin(), Rk);
@@ -237,9 +238,11 @@ void export_profile(Context& c) {
                                        "ux_minus_shear_error", "T", "T_error"};
   columns(c, {"z", "nu", "nu_err", "ux", "ux_err", "ux_minus_shear", "ux_minus_shear_err", "T", "T_err"});
   std::vector<std::vector<double>> d;
-  for (const auto& n : names) d.push_back(c.r.read_doubles(g + "/" + n));
+  d.reserve(names.size());
+  for (const auto& n : names) d.push_back(c.r.read_doubles(fmt::format("{}/{}", g, n)));
   for (std::size_t k = 0; k < d[0].size(); ++k) {
     std::vector<double> v;
+    v.reserve(d.size());
     for (const auto& col : d) v.push_back(k < col.size() ? col[k] : kNan);
     row(c.out, v);
   }

@@ -48,8 +48,8 @@ const char* class_name(H5T_class_t c) {
 struct Source {
   hid_t id;
   bool is_attr;
-  Handle type() const { return Handle(is_attr ? H5Aget_type(id) : H5Dget_type(id), H5Tclose); }
-  Handle space() const { return Handle(is_attr ? H5Aget_space(id) : H5Dget_space(id), H5Sclose); }
+  Handle type() const { return {is_attr ? H5Aget_type(id) : H5Dget_type(id), H5Tclose}; }
+  Handle space() const { return {is_attr ? H5Aget_space(id) : H5Dget_space(id), H5Sclose}; }
   herr_t read(hid_t mem_type, void* buf) const {
     return is_attr ? H5Aread(id, mem_type, buf) : H5Dread(id, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
   }
@@ -127,7 +127,7 @@ class Context {
   template <class T>
   T exact(std::int64_t v) const {
     if constexpr (std::is_same_v<T, double>) {
-      const double d = static_cast<double>(v);
+      const auto d = static_cast<double>(v);
       // 2^63 itself is out of int64 range, so the round trip check must not cast it back.
       if (d >= 9223372036854775808.0 || static_cast<std::int64_t>(d) != v)
         fail("integer " + std::to_string(v) + " is not exactly representable as double");
@@ -204,7 +204,7 @@ htri_t object_exists(hid_t file, const std::string& path) {
   return H5Oexists_by_name(file, prefix.c_str(), H5P_DEFAULT);
 }
 
-herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* op_data) noexcept {
+herr_t collect_name(hid_t /*group*/, const char* name, const H5L_info_t* /*info*/, void* op_data) noexcept {
   try {
     static_cast<std::vector<std::string>*>(op_data)->emplace_back(name);
     return 0;
@@ -215,7 +215,7 @@ herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* op_data) n
 
 }  // namespace
 
-H5Reader::H5Reader(const std::filesystem::path& path) : path_(path), impl_(std::make_unique<Impl>()) {
+H5Reader::H5Reader(std::filesystem::path path) : path_(std::move(path)), impl_(std::make_unique<Impl>()) {
   detail::silence_hdf5_errors();
   const std::string name = path_.string();
   std::error_code ec;

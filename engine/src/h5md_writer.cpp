@@ -1,7 +1,7 @@
 #include "edmd/h5md_writer.hpp"
 
 #include <fcntl.h>
-#include <signal.h>
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): ::kill is POSIX, in <signal.h> only
 #include <unistd.h>
 
 #include <cerrno>
@@ -21,8 +21,8 @@ using detail::Handle;
 namespace {
 
 // Chunking only pays off (and compression only matters) for the big per-particle arrays.
-constexpr std::size_t kChunkThreshold = 64 * 1024;
-constexpr std::size_t kChunkElements = 64 * 1024;
+constexpr std::size_t kChunkThreshold = std::size_t{64} * 1024;
+constexpr std::size_t kChunkElements = std::size_t{64} * 1024;
 
 std::string errno_text(int err) { return std::error_code(err, std::generic_category()).message(); }
 
@@ -70,9 +70,9 @@ std::filesystem::path directory_of(const std::filesystem::path& p) {
 }
 
 Handle simple_space(const std::vector<std::size_t>& dims) {
-  if (dims.empty()) return Handle(H5Screate(H5S_SCALAR), H5Sclose);
+  if (dims.empty()) return {H5Screate(H5S_SCALAR), H5Sclose};
   std::vector<hsize_t> h(dims.begin(), dims.end());
-  return Handle(H5Screate_simple(static_cast<int>(h.size()), h.data(), nullptr), H5Sclose);
+  return {H5Screate_simple(static_cast<int>(h.size()), h.data(), nullptr), H5Sclose};
 }
 
 Handle intermediate_lcpl() {

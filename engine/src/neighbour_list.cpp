@@ -94,7 +94,7 @@ std::uint32_t NeighbourTable::max_capacity() const noexcept {
   return m;
 }
 
-void CentreGrid::reset(const Box& box, std::array<double, 3> width, std::size_t n) {
+void CentreGrid::reset(const Box& box, const std::array<double, 3>& width, std::size_t n) {
   for (int d = 0; d < 3; ++d) {
     l_[d] = box.L[d];
     n_[d] = std::max(1, static_cast<int>(std::floor(box.L[d] / width[d])));

@@ -16,7 +16,7 @@ std::size_t particle_count(const Box& box, double nu) {
 namespace {
 // Zero the mean velocity and rescale the peculiar velocities to temperature T exactly.
 void rescale(const Box& box, std::vector<Particle>& p, double T) {
-  const double n = static_cast<double>(p.size());
+  const auto n = static_cast<double>(p.size());
   double m[3] = {0, 0, 0};
   for (const auto& a : p) {
     m[0] += peculiar_vx(box, a);

@@ -159,6 +159,7 @@ double worst_relative_error(const ScalarsObserver& scalars, const RunParams& p) 
   return worst;
 }
 
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): set by the signal handler
 std::atomic<int> g_interrupt{0};
 
 void throw_if_interrupted() {
@@ -234,7 +235,7 @@ void validate(const RunParams& p) {
     if (!on) throw InputError(fmt::format("--observer-param {}: observer '{}' is not in --observe", key, obs));
   }
   const Box box{p.box, p.shear_rate};
-  CellList check(box);  // throws for a box too small for the cell list
+  (void)CellList(box);  // throws for a box too small for the cell list
   if (p.from.empty()) {
     const std::size_t n = particle_count(box, p.nu);
     if (n < 2) throw InputError(fmt::format("--nu {} in this box gives N = {} particles; need at least 2", p.nu, n));

@@ -216,7 +216,8 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
 double Simulation::expiry(std::uint32_t i) const noexcept {
   if (frame_lives_ == 0) return kNever;
   const auto tag = static_cast<std::uint8_t>(p_[i].cell >> 24);
-  const int age = static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index_ - tag));  // -1 .. frame_lives_
+  // The 8-bit difference read as signed on purpose (frame tags wrap): -1 .. frame_lives_.
+  const int age = static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index_ - tag));  // NOLINT(bugprone-signed-char-misuse)
   return frame_time_ + static_cast<double>(static_cast<int>(frame_lives_) - age) * frame_period_;
 }
 
@@ -382,7 +383,6 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
   const Particle& a = p_[i];
   const double rate = box_.shear_rate;
   double t_ev = shell_time(i);
-  std::uint32_t partner = i;
 
   const std::uint32_t* blk = nl_.block(i);
   const std::uint32_t n = blk[0] & 0xFFFFu;
@@ -439,7 +439,7 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
   // Pair or shell event: a coin toss, decided by selects.
   const double tp = now_ + t1;
   const bool pair = tp < t_ev;
-  partner = pair ? ids[n ? k1 : 0] : i;
+  const std::uint32_t partner = pair ? ids[n ? k1 : 0] : i;
   t_ev = pair ? tp : t_ev;
   pred_[i] = Prediction{partner, p_[partner].ncoll};
   calendar_.update(i, t_ev);
@@ -598,7 +598,7 @@ void Simulation::schedule_system() noexcept {
   calendar_.update(static_cast<std::uint32_t>(p_.size()), std::min({t_frame_, t_sample_, t_stop_}));
 }
 
-bool Simulation::process_system(const StopCondition&, StopReason& reason) {
+bool Simulation::process_system(const StopCondition& /*stop*/, StopReason& reason) {
   if (t_frame_ <= t_sample_ && t_frame_ <= t_stop_) {
     rebase_frame();
   } else if (t_sample_ <= t_stop_) {
@@ -681,9 +681,9 @@ std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader&
   Simulation& s = *sim;
   s.tuning_ = r.value<EngineTuning>(prefix + "tuning");
   s.configure_lists();
-  auto fit = [&](auto&& v, std::size_t want, const char* what) {
+  auto fit = [&](auto v, std::size_t want, const char* what) {
     if (v.size() != want) throw IoError(fmt::format("{}: checkpoint {} do not fit {} particles", r.source(), what, n));
-    return std::move(v);
+    return v;
   };
   std::copy(particles.begin(), particles.end(), s.p_.begin());
   const auto pred = fit(r.get<Prediction>(prefix + "predictions"), n, "predictions");

@@ -12,6 +12,7 @@
 // The engine itself no longer uses it for the dynamics (it uses neighbour lists, see
 // neighbour_list.hpp); Simulation::cells() builds one of the current positions for observers.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -81,7 +82,7 @@ class CellList {
   }
   // Periodic wrap by table: the sheared window's columns ix - 2 - k ... ix + 2 + k (0 <= k < nx)
   // stay within one box length and two columns beyond either end.
-  int wrapx(int i) const noexcept { return wrapx_[static_cast<std::size_t>(i + 2 * n_[0])]; }
+  int wrapx(int i) const noexcept { return wrapx_[static_cast<std::size_t>(std::ptrdiff_t{i} + 2 * std::ptrdiff_t{n_[0]})]; }
   int wrapy(int i) const noexcept { return i < 0 ? i + n_[1] : (i >= n_[1] ? i - n_[1] : i); }
 
   std::array<int, 3> n_{};

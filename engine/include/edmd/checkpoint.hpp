@@ -50,7 +50,7 @@ class Reader {
  public:
   // Parses a payload; `source` names the file in error messages.
   Reader(std::string payload, std::string source);
-  bool has(std::string_view key) const { return index_.count(std::string(key)) != 0; }
+  bool has(std::string_view key) const { return index_.contains(std::string(key)); }
   template <class T>
   std::vector<T> get(std::string_view key) const {
     static_assert(std::is_trivially_copyable_v<T>);

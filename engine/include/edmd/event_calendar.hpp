@@ -45,7 +45,7 @@ class EventCalendar {
       const double ts = time[ws];
       // Branch-free: which side wins is a coin toss for the branch predictor. Ties keep the
       // carried winner (any minimum is a valid winner; the choice is deterministic).
-      const std::uint32_t take = static_cast<std::uint32_t>(-static_cast<std::int32_t>(ts < tw));
+      const auto take = static_cast<std::uint32_t>(-static_cast<std::int32_t>(ts < tw));
       w = (ws & take) | (w & ~take);
       tw = ts < tw ? ts : tw;
       node >>= 1;

@@ -32,10 +32,12 @@ class H5Reader {
   // Throws IoError: "<file>: no such file", "<file>: not a readable HDF5 file" (not HDF5,
   // truncated, corrupt), "<file>: not an edmd run file (...)" (no /h5md group, no creator, or
   // /h5md/creator name != "edmd").
-  explicit H5Reader(const std::filesystem::path& path);
+  explicit H5Reader(std::filesystem::path path);
   ~H5Reader();
-  H5Reader(H5Reader&&) noexcept;
-  H5Reader& operator=(H5Reader&&) noexcept;
+  H5Reader(H5Reader&& other) noexcept;
+  H5Reader& operator=(H5Reader&& other) noexcept;
+  H5Reader(const H5Reader&) = delete;
+  H5Reader& operator=(const H5Reader&) = delete;
 
   // True if the path resolves to an object (group or dataset); dangling links are false.
   bool exists(const std::string& path) const;

@@ -32,6 +32,8 @@ class H5Writer {
   ~H5Writer();
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
+  H5Writer(H5Writer&&) = delete;
+  H5Writer& operator=(H5Writer&&) = delete;
 
   // /h5md version=[1,1] (int64), /h5md/author name, /h5md/creator name="edmd", version.
   void write_h5md_header(const std::string& creator_version, const std::string& author = "edmd");

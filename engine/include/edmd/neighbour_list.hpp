@@ -169,7 +169,7 @@ class CentreGrid {
   CentreGrid() = default;
   // Cells of edges >= width (at least one per edge) over the box; n particles (sets the block
   // size from the mean occupancy).
-  void reset(const Box& box, std::array<double, 3> width, std::size_t n);
+  void reset(const Box& box, const std::array<double, 3>& width, std::size_t n);
   std::uint32_t per_block() const noexcept { return per_; }
   // Checkpoints: cell chains and free blocks exactly (the dimensions come from reset()).
   void save(ckpt::Writer& w, const std::string& prefix) const;
@@ -300,7 +300,7 @@ inline std::size_t CentreGrid::query(const Query& q, std::vector<std::uint32_t>&
     int lx1 = static_cast<int>(std::floor((xoff + q.r + mhi) * inv_w_[0]));
     if (lx1 - lx0 >= n_[0]) lx1 = lx0 + n_[0] - 1;
     const int col0 = wrap(lx0, n_[0]), ncols = lx1 - lx0 + 1;
-    const std::uint32_t plane = static_cast<std::uint32_t>(n_[0] * n_[1] * layer);
+    const auto plane = static_cast<std::uint32_t>(n_[0] * n_[1] * layer);
     int row = row0;
     for (int r = 0; r < nrows; ++r) {
       const std::uint32_t base = plane + static_cast<std::uint32_t>(n_[0] * row);

@@ -12,9 +12,9 @@ class Observer {
  public:
   virtual ~Observer() = default;
   // After every binary collision (pre-collisional data, momentum transfer, energy loss).
-  virtual void on_collision(const Collision&) {}
+  virtual void on_collision(const Collision& /*c*/) {}
   // At every sample time: all particles are synchronised to sim.time().
-  virtual void on_sample(const Simulation&) {}
+  virtual void on_sample(const Simulation& /*sim*/) {}
 };
 
 }  // namespace edmd

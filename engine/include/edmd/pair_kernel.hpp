@@ -32,6 +32,7 @@ struct KernelFrame {
 // half the partners recede: a coin toss for a branch predictor). Two lanes per SSE2 instruction
 // (the x86-64 baseline); the scalar version is the same arithmetic in the same order, so both
 // give the same bits. Lanes past m are computed on padding and ignored by the caller.
+// cppcheck-suppress constParameter ; the SSE2 path writes the padding lane of X..VZ
 inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f) noexcept {
 #if defined(__SSE2__)

@@ -9,7 +9,7 @@
 namespace edmd::theory {
 
 struct TableOptions {
-  double e;
+  double e = 0.0;
   G0Model g0 = G0Model::torquato;
   TorquatoParams torquato{};
   double nu_min = 0.10, nu_max = 0.62, dnu = 0.01;

@@ -30,7 +30,7 @@ void CnObserver::prune(std::vector<Recent>& v, double t) {
   }
 }
 
-void CnObserver::add(double c, bool eligible, bool interval, double* row) {
+void CnObserver::add(double c, bool eligible, bool interval, double* row) const {
   const double c2 = c * c;
   const auto k = static_cast<std::size_t>(c / width_);
   row[kAll] += 1.0;
@@ -133,7 +133,7 @@ std::vector<NamedEstimate> CnObserver::results() const {
   return r;
 }
 
-void CnObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
+void CnObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const std::string g = "/observables/cn";
   w.create_group(g);
   w.set_attr(g, "description",

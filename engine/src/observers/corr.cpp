@@ -11,6 +11,12 @@
 namespace edmd {
 
 namespace {
+
+// Linear index of column (a, b) of a grid with nx columns along a (non-negative coordinates),
+// computed in std::size_t.
+std::size_t cell_index(int a, int b, int nx) {
+  return static_cast<std::size_t>(a) + static_cast<std::size_t>(nx) * static_cast<std::size_t>(b);
+}
 constexpr std::size_t kSnapshots = 0;
 }
 
@@ -105,13 +111,13 @@ void CorrObserver::add_snapshot(double delta, std::span<const Particle> p) {
     static constexpr int kHalf[4][2] = {{1, -1}, {1, 0}, {1, 1}, {0, 1}};
     for (int ib = 0; ib < n[1]; ++ib)
       for (int ia = 0; ia < n[0]; ++ia) {
-        const std::size_t c = static_cast<std::size_t>(ia + n[0] * ib);
+        const std::size_t c = cell_index(ia, ib, n[0]);
         const std::uint32_t a0 = start_[c], a1 = start_[c + 1];
         if (a0 == a1) continue;
         for (std::uint32_t s = a0; s < a1; ++s)
           for (std::uint32_t t = s + 1; t < a1; ++t) pair(order_[s], order_[t]);
-        for (const auto& o : kHalf) {
-          int ja = ia + o[0], jb = ib + o[1];
+        for (const auto& [oa, ob] : kHalf) {
+          int ja = ia + oa, jb = ib + ob;
           if (ja < 0 || ja >= n[0]) {
             if (!per[0]) continue;
             ja += ja < 0 ? n[0] : -n[0];
@@ -120,7 +126,7 @@ void CorrObserver::add_snapshot(double delta, std::span<const Particle> p) {
             if (!per[1]) continue;
             jb += jb < 0 ? n[1] : -n[1];
           }
-          const std::size_t cb = static_cast<std::size_t>(ja + n[0] * jb);
+          const std::size_t cb = cell_index(ja, jb, n[0]);
           if (cb == c) continue;  // fewer than 2 columns along a periodic edge
           for (std::uint32_t s = a0; s < a1; ++s)
             for (std::uint32_t t = start_[cb]; t < start_[cb + 1]; ++t) pair(order_[s], order_[t]);
@@ -147,7 +153,7 @@ double CorrObserver::snapshots() const {
   return s;
 }
 
-void CorrObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
+void CorrObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const std::string g0 = "/observables/corr";
   w.create_group(g0);
   w.set_attr(g0, "description",
@@ -171,8 +177,9 @@ void CorrObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) {
           const Estimate v = C(g, a, b, k);
-          c[9 * k + 3 * a + b] = v.value;
-          e[9 * k + 3 * a + b] = v.error;
+          const std::size_t at = 9 * k + 3 * static_cast<std::size_t>(a) + static_cast<std::size_t>(b);
+          c[at] = v.value;
+          e[at] = v.error;
         }
     }
     w.write(s + "/R", R, {K});

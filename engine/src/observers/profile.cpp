@@ -54,7 +54,7 @@ void ProfileObserver::add_snapshot(std::span<const Particle> p) {
       e *= e1;
     }
   }
-  const double n = static_cast<double>(p.size());
+  const auto n = static_cast<double>(p.size());
   sums_[kSnapshots] += 1.0;
   count_sample();
   for (int m = 0; m < kModes; ++m) {
@@ -185,7 +185,7 @@ std::vector<NamedEstimate> ProfileObserver::results() const {
   return r;
 }
 
-void ProfileObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
+void ProfileObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const Profiles pr = profiles();
   const std::string g = "/observables/profile";
   w.create_group(g);

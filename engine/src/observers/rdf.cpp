@@ -12,6 +12,12 @@
 namespace edmd {
 
 namespace {
+// Linear index of cell (x, y, z) of an n[0] x n[1] x n[2] grid (non-negative coordinates),
+// computed in std::size_t.
+std::size_t cell_index(int x, int y, int z, const int (&n)[3]) {
+  const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
+  return static_cast<std::size_t>(x) + nx * (static_cast<std::size_t>(y) + ny * static_cast<std::size_t>(z));
+}
 std::size_t count_bins(double lo, double hi, double w) {
   return hi > lo ? static_cast<std::size_t>(std::llround(std::ceil((hi - lo) / w - 1e-9))) : 0;
 }
@@ -163,7 +169,7 @@ void RdfObserver::add_snapshot(double delta, std::span<const Particle> p) {
   for (int cz = 0; cz < n[2]; ++cz)
     for (int cy = 0; cy < n[1]; ++cy)
       for (int cx = 0; cx < n[0]; ++cx) {
-        const std::size_t ca = static_cast<std::size_t>(cx + n[0] * (cy + n[1] * cz));
+        const std::size_t ca = cell_index(cx, cy, cz, n);
         const std::uint32_t a0 = start_[ca], a1 = start_[ca + 1];
         if (a0 == a1) continue;
         scan(a0, a1, a0, a1, 0.0, 0.0, true);
@@ -186,7 +192,7 @@ void RdfObserver::add_snapshot(double delta, std::span<const Particle> p) {
             bx -= n[0];
             shx = lx;
           }
-          const std::size_t cb = static_cast<std::size_t>(bx + n[0] * (by + n[1] * bz));
+          const std::size_t cb = cell_index(bx, by, bz, n);
           // The image of cell cb at offset o lies at positions shifted by (shx, shy): compare
           // a with b + sh, i.e. (a - sh) with b.
           scan(a0, a1, start_[cb], start_[cb + 1], shx, shy, false);
@@ -200,7 +206,7 @@ void RdfObserver::add_snapshot(double delta, std::span<const Particle> p) {
 }
 
 std::vector<Estimate> RdfObserver::g() const {
-  const double nn = static_cast<double>(ctx_.n);
+  const auto nn = static_cast<double>(ctx_.n);
   const double pair_density = nn * (nn - 1.0) / (2.0 * ctx_.box.volume());
   std::vector<Estimate> out;
   for (std::size_t k = 0; k < bins(); ++k) {
@@ -211,7 +217,7 @@ std::vector<Estimate> RdfObserver::g() const {
 }
 
 Estimate RdfObserver::contact_peak() const {
-  const double nn = static_cast<double>(ctx_.n);
+  const auto nn = static_cast<double>(ctx_.n);
   const double pair_density = nn * (nn - 1.0) / (2.0 * ctx_.box.volume());
   const std::size_t k = contact_bin_;
   const double shell = 4.0 * std::numbers::pi / 3.0 * (std::pow(edges_[k + 1], 3) - std::pow(edges_[k], 3));
@@ -225,7 +231,7 @@ std::vector<double> RdfObserver::counts() const {
   return {t.begin() + kBins, t.end()};
 }
 
-void RdfObserver::write(io::H5Writer& w, const ScalarsObserver&) const {
+void RdfObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const std::string g = "/observables/rdf";
   w.create_group(g);
   w.set_attr(g, "description", std::string("direction-averaged radial distribution g(r) from snapshots, "

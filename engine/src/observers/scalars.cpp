@@ -42,7 +42,7 @@ void ScalarsObserver::on_sample(const Simulation& sim) {
   sums_[kKinSq] += k[0] + k[1] + k[2];
   sample_time_.push_back(sim.time());
   sample_temperature_.push_back((k[0] + k[1] + k[2]) / (3.0 * n_));
-  for (int q = 0; q < 6; ++q) sample_kinetic_.push_back(k[q] / volume_);
+  for (const double kq : k) sample_kinetic_.push_back(kq / volume_);
   if (block_samples_ != 0 && ++in_block_samples_ >= block_samples_) close_block(sim.time());
 }
 
@@ -64,6 +64,7 @@ double ScalarsObserver::temperature(const double* s) const { return s[kKinSq] / 
 double ScalarsObserver::stress(const double* s, int a, int b) const {
   if (a > b) std::swap(a, b);
   static constexpr int idx[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+  // cppcheck-suppress [arrayIndexOutOfBoundsCond, negativeIndex] ; a, b are axes 0..2 (callers)
   const int q = idx[a][b];
   return (s[kKinXX + q] / s[kSamples] + s[kVirXX + q] / s[kTime]) / volume_;
 }

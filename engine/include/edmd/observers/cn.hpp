@@ -68,7 +68,7 @@ class CnObserver : public obs::BlockedObserver {
     std::size_t block;
   };
   void prune(std::vector<Recent>& v, double t);
-  void add(double c, bool eligible, bool interval, double* row);
+  void add(double c, bool eligible, bool interval, double* row) const;
   void calibrate();
 
   CnParams p_;

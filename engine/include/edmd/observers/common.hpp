@@ -40,8 +40,8 @@ class BlockedObserver : public MeasurementObserver {
 
  protected:
   // The observer's own state beyond the block sums (snapshot counters, pair memory, ...).
-  virtual void save_extra(ckpt::Writer&, const std::string&) const {}
-  virtual void load_extra(const ckpt::Reader&, const std::string&) {}
+  virtual void save_extra(ckpt::Writer& /*w*/, const std::string& /*prefix*/) const {}
+  virtual void load_extra(const ckpt::Reader& /*r*/, const std::string& /*prefix*/) {}
   void count_collision(double t) {
     if (++in_block_collisions_ >= block_collisions_) close_block(t);
   }

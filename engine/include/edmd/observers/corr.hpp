@@ -36,7 +36,7 @@ struct CorrParams {
 
 class CorrObserver : public obs::BlockedObserver {
  public:
-  CorrObserver(const ObserverContext& ctx, const CorrParams& p = {});
+  explicit CorrObserver(const ObserverContext& ctx, const CorrParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
     ++clock_.since;

@@ -57,7 +57,7 @@ struct ProfileParams {
 class ProfileObserver : public obs::BlockedObserver {
  public:
   static constexpr int kModes = 3;
-  ProfileObserver(const ObserverContext& ctx, const ProfileParams& p = {});
+  explicit ProfileObserver(const ObserverContext& ctx, const ProfileParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
     ++clock_.since;
@@ -86,7 +86,7 @@ class ProfileObserver : public obs::BlockedObserver {
  private:
   enum : std::size_t { kSnapshots, kModeRho, kModeU = kModeRho + kModes, kSlabs = kModeU + kModes };
   enum : std::size_t { kCount, kSumCx, kSumCy, kSumCz, kSumC2, kSumZ, kPerSlab };
-  std::size_t col(std::size_t s, std::size_t q) const noexcept { return kSlabs + kPerSlab * s + q; }
+  static std::size_t col(std::size_t s, std::size_t q) noexcept { return kSlabs + kPerSlab * s + q; }
   ProfileParams p_;
   obs::SnapshotClock clock_;
 };

@@ -32,7 +32,7 @@ struct RdfParams {
 
 class RdfObserver : public obs::BlockedObserver {
  public:
-  RdfObserver(const ObserverContext& ctx, const RdfParams& p = {});
+  explicit RdfObserver(const ObserverContext& ctx, const RdfParams& p = {});
   bool wants_samples() const override { return true; }
   void on_collision(const Collision& c) override {
     ++clock_.since;
