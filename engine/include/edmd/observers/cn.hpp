@@ -74,7 +74,7 @@ class CnObserver : public obs::BlockedObserver {
   // the rest, so at most the pairs of the last two memory times are held.
   static constexpr std::uint32_t kSlots = 8;
   void sweep(double t);
-  void add(double c, bool eligible, bool interval, double* row);
+  void add(double c, bool eligible, bool interval, double* row) const;
   void calibrate();
 
   CnParams p_;
