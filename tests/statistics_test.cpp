@@ -40,6 +40,26 @@ TEST(Statistics, CorrelatedBlocksAreNotOptimistic) {
   EXPECT_GT(coverage(0.7, 50), 0.55);
 }
 
+TEST(Statistics, StronglyCorrelatedBlocksAreMergedNotTrusted) {
+  // Batches much shorter than the correlation time (rho = 0.95: ~40 batches per correlation
+  // time): blocking merges them while they are correlated, and the AR(1) factor uses a
+  // bias-corrected rho. Measured: blocking with the plain rho (capped at 0.9) covered 0.41 at 50
+  // blocks and 0.55 at 200; with the bias correction 0.58 and 0.66 (nominal 0.68).
+  const double c50 = coverage(0.95, 50), c200 = coverage(0.95, 200);
+  RecordProperty("coverage_rho095_50", std::to_string(c50));
+  RecordProperty("coverage_rho095_200", std::to_string(c200));
+  EXPECT_GT(c50, 0.50) << c50;
+  EXPECT_GT(c200, 0.58) << c200;
+  // Independent blocks are not merged: the batch count stays.
+  BlockSums s(1);
+  Rng rng(3);
+  for (int b = 0; b < 50; ++b) {
+    s[0] = rng.normal();
+    s.close_block();
+  }
+  EXPECT_EQ(s.estimate([](const double* v) { return v[0]; }).batches, 50u);
+}
+
 TEST(Statistics, RatioEstimatorUsesTotals) {
   BlockSums s(2);
   s[0] = 1.0;

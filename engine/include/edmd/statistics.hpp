@@ -1,5 +1,5 @@
 #pragma once
-// Batch means with jackknife errors.
+// Batch means with jackknife errors (and blocking of correlated batches).
 //
 // A run is cut into consecutive blocks; each block records the raw sums an estimator needs
 // (collision sums, elapsed time, sample sums ...). Every quantity is then a function of the
