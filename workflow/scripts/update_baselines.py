@@ -41,6 +41,12 @@ def main():
     ap.add_argument("tables", nargs="+", metavar="FIG/TABLE")
     a = ap.parse_args()
 
+    # The repository's state before this script touches the baselines (otherwise the tables being
+    # replaced would be reported as local modifications).
+    dirty = out(["git", "status", "--porcelain", "--untracked-files=no"])
+    git = {"commit": out(["git", "rev-parse", "HEAD"]),
+           "describe": out(["git", "describe", "--always", "--dirty", "--tags"]),
+           "dirty": dirty.splitlines() if dirty else []}
     figs = sorted({t.split("/")[0] for t in a.tables})
     for fig in figs:
         d = os.path.join(a.dest, fig)
@@ -58,7 +64,6 @@ def main():
             with open(bench) as f:
                 head, vals = f.readline().split("\t"), f.readline().split("\t")
             run["wall_seconds"] = float(vals[head.index("s")])
-    dirty = out(["git", "status", "--porcelain", "--untracked-files=no"])
     meta = {
         "note": ("git_* describe the repository when these baselines were written; engine is "
                  "`edmd --version` of the binary given to the workflow (the one that made the runs, "
@@ -66,9 +71,9 @@ def main():
         "written": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "host": platform.node(),
         "configuration": a.name,
-        "git_commit": out(["git", "rev-parse", "HEAD"]),
-        "git_describe": out(["git", "describe", "--always", "--dirty", "--tags"]),
-        "git_dirty_files": dirty.splitlines() if dirty else [],
+        "git_commit": git["commit"],
+        "git_describe": git["describe"],
+        "git_dirty_files": git["dirty"],
         "engine": out([a.engine, "--version"]),
         "tables": sorted(a.tables),
         "runs": manifest["runs"],
