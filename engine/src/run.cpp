@@ -623,12 +623,14 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(dg + "/stationarity", "temperature_last_quarter", ctl.st.last);
   w.set_attr(dg + "/stationarity", "difference_error", ctl.st.error);
   w.set_attr(dg + "/stationarity", "rule", std::string("|T_last - T_third| <= 3 err + 0.01 T_last over the transient's last two quarters"));
-  w.write_scalar("/results/stationary", ctl.st.passed ? 1.0 : 0.0);
+  // 1 only for a relaxation that was tested and passed: a run without relaxation (--relax 0,
+  // e.g. a continuation) is not known to be stationary.
+  w.write_scalar("/results/stationary", ctl.st.tested && ctl.st.passed ? 1.0 : 0.0);
   w.set_attr("/results/stationary", "error", 0.0);
   w.set_attr("/results/stationary", "batches", std::int64_t{0});
   w.set_attr("/results/stationary", "batch_autocorrelation", 0.0);
   w.set_attr("/results/stationary", "unit", std::string("1"));
-  w.set_attr("/results/stationary", "description", std::string("1 if the relaxation passed the stationarity test"));
+  w.set_attr("/results/stationary", "description", std::string("1 if the relaxation was tested and passed the stationarity test (0 without relaxation)"));
   w.set_attr(dg, "production_time", sim->time() - t_prod0);
   w.set_attr(dg, "production_wall_seconds", wall);
   w.set_attr(dg, "total_wall_seconds", ctl.wall_total + seconds_since(t_all));

@@ -89,7 +89,7 @@ void Simulation::configure_lists() {
     // A listed pair drifts apart along x by at most gammadot range t: its image stays unique
     // while Lx/2 > range (1 + gammadot t) + 2 skin + room.
     const double life_max = ((0.5 * box_.L[0] - 2.0 * skin_ - kImageRoom) / range_ - 1.0) / rate;
-    const double life = tuning_.list_lifetime > 0.0 ? tuning_.list_lifetime : ramp(0.45, 1.0, 0.55, 0.25);
+    const double life = tuning_.list_lifetime > 0.0 ? tuning_.list_lifetime : ramp(0.45, 0.7, 0.55, 0.25);
     lifetime_ = std::min(std::max(life, 1e-3) / rate, life_max);
     // Auto: four frames per list life (a list lives between 3/4 and all of the lifetime).
     const double frame = tuning_.frame_period > 0.0 ? std::max(tuning_.frame_period, 1e-3) / rate : 0.25 * lifetime_;
@@ -101,13 +101,15 @@ void Simulation::configure_lists() {
     frame_period_ = kNever;
     frame_lives_ = 0;
   }
-  double cell = tuning_.cell_width > 0.0 ? tuning_.cell_width : range_;
+  // Auto: the list range; under shear cubes of 1.15 diameters (measured on the paper's workload,
+  // benchmarks/edmd_bench: 5-11% faster than range-wide cells at nu = 0.40, the same at 0.58;
+  // 1.15 rather than 1: the same speed within 4% at 20% less grid memory).
+  double cell = tuning_.cell_width > 0.0 ? tuning_.cell_width : (rate > 0.0 ? 1.15 : range_);
   // Cell indices share Particle::cell with the 8-bit frame tag of the list.
   while (std::floor(box_.L[0] / cell) * std::floor(box_.L[1] / cell) * std::floor(box_.L[2] / cell) >= kCellMask)
     cell *= 1.1;
   cell = std::max(cell, 0.25);
-  // Under shear, thinner layers in z: the x drift of a layer's candidates grows with its dz span.
-  const double zcell = rate > 0.0 ? std::max(tuning_.cell_width > 0.0 ? cell : 0.5 * cell, 0.25) : cell;
+  const double zcell = cell;
   grid_.reset(box_, {cell, cell, zcell}, p_.size());
   grid_.set_reach(range_ + kQueryMargin);
   nl_.reset(p_.size());

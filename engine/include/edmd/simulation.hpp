@@ -60,10 +60,11 @@ struct EngineTuning {
   double skin = 0;           // a particle may move this far from its shell centre before its list is rebuilt
                              // (auto: 0.3 at nu <= 0.40 falling to 0.2 at nu >= 0.58)
   double list_lifetime = 0;  // sheared: longest life of a list, in strain units gammadot t
-                             // (auto: 1 at nu <= 0.45 falling to 0.25 at nu >= 0.55)
+                             // (auto: 0.7 at nu <= 0.45 falling to 0.25 at nu >= 0.55)
   double frame_period = 0;   // sheared: re-basing period of the shell grid's sheared frame, strain; lists
                              // expire at frame boundaries (auto: a quarter of the list lifetime)
-  double cell_width = 0;     // edge of the shell grid's cells, sigma (auto: the list range 1 + 2 skin)
+  double cell_width = 0;     // edge of the shell grid's cells, sigma (auto: the list range 1 + 2 skin;
+                             // under shear 1.15)
 };
 
 struct StopCondition {
