@@ -54,6 +54,7 @@
 #include "edmd/observers/scalars.hpp"
 #include "edmd/prepare.hpp"
 #include "edmd/simulation.hpp"
+#include "test_configs.hpp"
 
 using namespace edmd;
 
@@ -80,20 +81,6 @@ std::string load_average() {
 EngineTuning g_tuning;
 bool g_tuned = false;
 
-EventCounts minus(EventCounts a, const EventCounts& b) {
-  a.collisions -= b.collisions;
-  a.stale -= b.stale;
-  a.cell_crossings -= b.cell_crossings;
-  a.boundary_crossings -= b.boundary_crossings;
-  a.boundary_net_up -= b.boundary_net_up;
-  a.window_shifts -= b.window_shifts;
-  a.samples -= b.samples;
-  a.tc_elastic -= b.tc_elastic;
-  a.list_rebuilds -= b.list_rebuilds;
-  a.list_expiries -= b.list_expiries;
-  a.list_candidates -= b.list_candidates;
-  return a;
-}
 
 double mean_list(const Simulation& sim) {
   double nb = 0;
@@ -138,7 +125,7 @@ Measure once(const Case& k, double cpp, std::uint64_t seed) {
   sim.run(StopCondition{.collisions = total});
   const double cpu = cpu_seconds() - t0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  m.c = minus(sim.counts(), c0);
+  m.c = sim.counts() - c0;
   m.cpu_rate = static_cast<double>(m.c.collisions) / cpu;
   m.wall_rate = static_cast<double>(m.c.collisions) / wall;
   m.list = mean_list(sim);
@@ -373,31 +360,6 @@ void observer_costs(int repeat, double cpp) {
   fmt::print("\nLoad average at end: {}\n\n", load_average());
 }
 
-// FCC lattice of 4 m^3 spheres filling a cubic box at packing fraction nu, Maxwellian velocities.
-std::vector<Particle> fcc(int m, double nu, Box& box, std::uint64_t seed) {
-  const std::size_t n = 4 * static_cast<std::size_t>(m) * m * m;
-  const double l = std::cbrt(static_cast<double>(n) * std::acos(-1.0) / 6.0 / nu);
-  box = Box{{l, l, l}, 0.0};
-  Rng rng(seed);
-  std::vector<Particle> p;
-  p.reserve(n);
-  const double a = l / m;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      for (int k = 0; k < m; ++k)
-        for (const auto& b : basis) {
-          Particle q;
-          q.x = (i + b[0] + 0.25) * a;
-          q.y = (j + b[1] + 0.25) * a;
-          q.z = (k + b[2] + 0.25) * a - 0.5 * l;
-          q.vx = rng.normal();
-          q.vy = rng.normal();
-          q.vz = rng.normal();
-          p.push_back(q);
-        }
-  return p;
-}
 
 void scaling(std::size_t nmax, double cpp) {
   fmt::print("Scaling: elastic, periodic cubic box, nu = 0.40 from FCC (20 collisions per particle of warm-up), "
@@ -409,8 +371,11 @@ void scaling(std::size_t nmax, double cpp) {
   for (int m : {6, 14, 29, 63}) {
     const std::size_t n = 4 * static_cast<std::size_t>(m) * m * m;
     if (n > nmax) break;
-    Box box;
-    auto p = fcc(m, 0.40, box, 7);
+    // An FCC lattice at the state point with Maxwellian velocities (the tests' configurations).
+    const Box box = test::cubic_box(n, 0.40, 0.0);
+    Rng rng(7);
+    auto p = test::fcc(box, m, rng);
+    test::thermalise(box, p, 1.0, rng);
     Simulation sim(box, std::move(p), DynamicsParams{});
     if (g_tuned) sim.set_tuning(g_tuning);
     sim.run(StopCondition{.collisions = 20 * n / 2});
@@ -418,7 +383,7 @@ void scaling(std::size_t nmax, double cpp) {
     const double t0 = cpu_seconds();
     sim.run(StopCondition{.collisions = static_cast<std::uint64_t>(cpp * static_cast<double>(n) / 2)});
     const double cpu = cpu_seconds() - t0;
-    const EventCounts c = minus(sim.counts(), c0);
+    const EventCounts c = sim.counts() - c0;
     const double nc = static_cast<double>(c.collisions);
     const double ns = 1e9 * cpu / nc;
     if (first == 0) first = ns;

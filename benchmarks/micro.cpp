@@ -13,6 +13,7 @@
 #include "edmd/pair_kernel.hpp"
 #include "edmd/random.hpp"
 #include "edmd/simulation.hpp"
+#include "test_configs.hpp"
 
 using namespace edmd;
 
@@ -142,34 +143,13 @@ BENCHMARK(BM_Collide);
 
 // Whole engine: events per second of an equilibrated hard-sphere fluid (elastic, periodic,
 // nu = 0.40 and 0.58 from an FCC start; 10 collisions per particle per iteration batch).
-static std::vector<Particle> fcc_fluid(int m, double nu, Box& box) {
-  const std::size_t n = 4 * static_cast<std::size_t>(m) * m * m;
-  const double l = std::cbrt(static_cast<double>(n) * std::acos(-1.0) / 6.0 / nu);
-  box = Box{{l, l, l}, 0.0};
-  Rng rng(5);
-  std::vector<Particle> p;
-  const double a = l / m;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      for (int k = 0; k < m; ++k)
-        for (const auto& b : basis) {
-          Particle q;
-          q.x = (i + b[0] + 0.25) * a;
-          q.y = (j + b[1] + 0.25) * a;
-          q.z = (k + b[2] + 0.25) * a - 0.5 * l;
-          q.vx = rng.normal();
-          q.vy = rng.normal();
-          q.vz = rng.normal();
-          p.push_back(q);
-        }
-  return p;
-}
 
 static void BM_EngineCollisions(benchmark::State& st) {
   const double nu = static_cast<double>(st.range(0)) / 100.0;
-  Box box;
-  auto p = fcc_fluid(12, nu, box);
+  const Box box = test::cubic_box(4 * 12 * 12 * 12, nu, 0.0);
+  Rng rng(5);
+  auto p = test::fcc(box, 12, rng);
+  test::thermalise(box, p, 1.0, rng);
   Simulation sim(box, std::move(p), DynamicsParams{});
   sim.run(StopCondition{.collisions = 20 * sim.size()});
   for (auto _ : st) sim.run(StopCondition{.collisions = 5 * sim.size()});

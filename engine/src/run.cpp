@@ -167,21 +167,6 @@ void throw_if_interrupted() {
     throw Interrupted(fmt::format("interrupted by signal {}: no output written", sig), sig);
 }
 
-EventCounts minus(const EventCounts& a, const EventCounts& b) {
-  EventCounts d = a;
-  d.collisions -= b.collisions;
-  d.stale -= b.stale;
-  d.cell_crossings -= b.cell_crossings;
-  d.boundary_crossings -= b.boundary_crossings;
-  d.boundary_net_up -= b.boundary_net_up;
-  d.window_shifts -= b.window_shifts;
-  d.list_rebuilds -= b.list_rebuilds;
-  d.list_expiries -= b.list_expiries;
-  d.list_candidates -= b.list_candidates;
-  d.samples -= b.samples;
-  d.tc_elastic -= b.tc_elastic;
-  return d;
-}
 }  // namespace
 
 void request_interrupt(int signo) noexcept { g_interrupt.store(signo, std::memory_order_relaxed); }
@@ -543,7 +528,7 @@ RunOutcome execute_run(const RunParams& p) {
   for (auto& o : extra) o->finish(sim->time());
   sim->clear_observers();
   sim->synchronise();
-  const EventCounts c_prod = minus(sim->counts(), ctl.c_relaxed);
+  const EventCounts c_prod = sim->counts() - ctl.c_relaxed;
 
   // Output.
   w.write_h5md_header(git_version());
@@ -611,7 +596,7 @@ RunOutcome execute_run(const RunParams& p) {
 
   const std::string dg = "/diagnostics";
   write_counts(w, dg + "/production", c_prod);
-  write_counts(w, dg + "/relaxation", minus(ctl.c_relaxed, ctl.c0));
+  write_counts(w, dg + "/relaxation", ctl.c_relaxed - ctl.c0);
   w.set_attr(dg, "compression_collisions", static_cast<std::int64_t>(ctl.compression_collisions));
   w.set_attr(dg, "production_stopped_on", stopped_on);
   w.set_attr(dg, "production_worst_relative_error", ctl.worst_error);

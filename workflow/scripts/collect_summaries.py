@@ -12,20 +12,7 @@ NAME_err, copied verbatim. A requested scalar missing from a summary is an error
 import argparse
 import sys
 
-from tablelib import fmt, write_atomic
-
-
-def read_summary(path):
-    out = {}
-    with open(path) as f:
-        for line in f:
-            s = line.split()
-            if not s or s[0].startswith("#"):
-                continue
-            if len(s) not in (2, 3):
-                raise SystemExit(f"collect_summaries: {path}: unexpected line '{line.rstrip()}'")
-            out[s[0]] = (s[1], s[2] if len(s) == 3 else "nan")
-    return out
+from tablelib import fmt, read_summary, write_atomic
 
 
 def main():
@@ -41,7 +28,7 @@ def main():
     lines.append(f"# key: {a.key}")
     lines.append("# " + " ".join([a.key] + [x for n in names for x in (n, n + "_err")]))
     for key, path in a.row:
-        s = read_summary(path)
+        s = read_summary(path, "collect_summaries")
         missing = [n for n in names if n not in s]
         if missing:
             sys.exit(f"collect_summaries: {path} has no {', '.join(missing)} "

@@ -34,7 +34,7 @@ import math
 import re
 import sys
 
-from tablelib import TableError, fmt, read_table, write_atomic
+from tablelib import TableError, fmt, parse_number, read_summary, read_table, write_atomic
 
 P_FLAG = 1e-3
 
@@ -111,22 +111,14 @@ def chi2_text(chi2, dof, flagged=None, rows=None):
 
 
 # --------------------------------------------------------------------------------------------
-def read_summary(path):
-    vals, order = {}, []
-    with open(path) as f:
-        for line in f:
-            s = line.split()
-            if not s or s[0].startswith("#"):
-                continue
-            if len(s) not in (2, 3):
-                sys.exit(f"combine_ensemble: {path}: unexpected line '{line.rstrip()}'")
-            vals[s[0]] = (float(s[1]), float(s[2]) if len(s) == 3 else math.nan)
-            order.append(s[0])
-    return vals, order
+def read_summary_values(path):
+    text = read_summary(path, "combine_ensemble")
+    vals = {k: (parse_number(v), parse_number(e)) for k, (v, e) in text.items()}
+    return vals, list(text)
 
 
 def cmd_summary(a):
-    members = [read_summary(p) for p in a.files]
+    members = [read_summary_values(p) for p in a.files]
     names = [n for n in members[0][1] if all(n in m[0] for m in members)]
     missing = sorted({n for m in members for n in m[1]} - set(names))
     lines = [f"# ensemble of {len(a.files)} independent runs ({a.label}); {weights_text(a.weights)}",

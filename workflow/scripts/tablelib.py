@@ -71,6 +71,21 @@ def parse_number(s):
         raise
 
 
+def read_summary(path, who):
+    """The lines 'name value [error]' of `edmd summary` output as {name: (value, error)} text,
+    in file order; a missing error is "nan". `who` names the caller in the error message."""
+    out = {}
+    with open(path) as f:
+        for line in f:
+            s = line.split()
+            if not s or s[0].startswith("#"):
+                continue
+            if len(s) not in (2, 3):
+                raise SystemExit(f"{who}: {path}: unexpected line '{line.rstrip()}'")
+            out[s[0]] = (s[1], s[2] if len(s) == 3 else "nan")
+    return out
+
+
 def read_table(path):
     comments, header, rows = [], None, []
     with open(path) as f:

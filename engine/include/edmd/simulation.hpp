@@ -51,6 +51,22 @@ struct EventCounts {
   std::uint64_t events() const noexcept {
     return collisions + stale + cell_crossings + window_shifts + samples + list_rebuilds;
   }
+  // The counts of a stretch of a run: later counts minus earlier ones.
+  EventCounts operator-(const EventCounts& b) const noexcept {
+    EventCounts d = *this;
+    d.collisions -= b.collisions;
+    d.stale -= b.stale;
+    d.cell_crossings -= b.cell_crossings;
+    d.boundary_crossings -= b.boundary_crossings;
+    d.boundary_net_up -= b.boundary_net_up;
+    d.window_shifts -= b.window_shifts;
+    d.samples -= b.samples;
+    d.tc_elastic -= b.tc_elastic;
+    d.list_rebuilds -= b.list_rebuilds;
+    d.list_expiries -= b.list_expiries;
+    d.list_candidates -= b.list_candidates;
+    return d;
+  }
 };
 
 // Engine parameters that change speed, never results beyond round-off: the trajectory is exact
