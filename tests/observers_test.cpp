@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <vector>
@@ -367,6 +368,55 @@ TEST(Observers, BlocksLineUpWithTheScalars) {
   };
   const double gamma = scalars.sums().estimate([&](const double* s) { return scalars.dissipation_rate(s); }).value;
   EXPECT_NEAR(find("dissipation_rate_tcoll").value, gamma, 1e-12 * gamma);
+}
+
+// The pair memory against a map of every pair's last collision: many partners per particle (the
+// inline slots overflow), repeats at random gaps around the memory time, sweeps in between.
+TEST(Cn, PairMemoryMatchesAMapOfLastCollisions) {
+  const Box box{{10.0, 10.0, 10.0}, 1.0};
+  CnParams cp;
+  cp.calibration_collisions = 1;
+  cp.bins = 4;
+  cp.width_over_sqrt_t = 1.0;  // c_n = -1: T_cal = 1/4, width 1/2, every speed in bin 2
+  const std::size_t n = 40;
+  ObserverContext ctx = context(box, n, 1u << 30);
+  CnObserver cn(ctx, cp);
+  Rng rng(11);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> last;
+  double t = 0.0, eligible = 0.0, interval = 0.0, all = 0.0;
+  std::size_t peak = 0;
+  for (int k = 0; k < 20000; ++k) {
+    t += 0.004 * rng.uniform();
+    // Particles 0..3 collide with everybody (their slots overflow), the rest with a few.
+    const auto i = static_cast<std::uint32_t>(rng.uniform() < 0.5 ? rng.uniform() * 4 : rng.uniform() * n);
+    auto j = static_cast<std::uint32_t>(rng.uniform() * n);
+    if (j == i) j = (j + 1) % n;
+    Collision c;
+    c.i = i;
+    c.j = j;
+    c.t = t;
+    c.cn = -1.0;
+    cn.on_collision(c);
+    const auto key = std::minmax(i, j);
+    const auto it = last.find(key);
+    all += 1.0;
+    if (t >= 1.0) {
+      eligible += 1.0;
+      if (it == last.end() || t - it->second > 1.0) interval += 1.0;
+    }
+    last[key] = t;
+    std::size_t live = 0;
+    for (const auto& [pair, tl] : last) live += t - tl <= 1.0 ? 1 : 0;
+    peak = std::max(peak, live);
+  }
+  cn.finish(t);
+  const auto h_all = cn.histogram(false), h_in = cn.histogram(true);
+  EXPECT_EQ(h_all.collisions, all);
+  EXPECT_EQ(h_in.collisions, interval);
+  EXPECT_GT(interval, 0.1 * eligible);  // both kinds occur
+  EXPECT_LT(interval, 0.9 * eligible);
+  EXPECT_GE(cn.memory_peak(), peak);        // nothing within the memory time is forgotten
+  EXPECT_LE(cn.memory_peak(), 3 * peak);   // and older pairs are swept
 }
 
 TEST(Cn, PairMemoryForgetsPairsOlderThanTheTimeUnit) {

@@ -13,99 +13,109 @@ namespace edmd {
 CnObserver::CnObserver(const ObserverContext& ctx, const CnParams& p)
     : obs::BlockedObserver(ctx, kBins + 2 * p.bins), p_(p),
       memory_(p.memory_time > 0.0 ? p.memory_time : obs::time_unit(ctx.box)), t_warm_(ctx.t_start + memory_),
-      slot_partner_(ctx.n * kSlots, 0), slot_time_(ctx.n * kSlots, 0.0), used_(ctx.n, 0), overflow_(ctx.n),
-      next_sweep_(ctx.t_start + memory_) {
+      base_(ctx.t_start), overflow_(ctx.n), has_overflow_((ctx.n + 63) / 64, 0), next_sweep_(ctx.t_start + 0.25 * memory_) {
   if (p_.bins == 0 || !(p_.width_over_sqrt_t > 0.0)) throw InputError("cn: bins and bin width must be positive");
+  Slots empty{};
+  std::fill(std::begin(empty.partner), std::end(empty.partner), kEmpty);
+  std::fill(std::begin(empty.t), std::end(empty.t), -std::numeric_limits<float>::infinity());
+  slots_.assign(ctx.n, empty);
   pending_.reserve(std::max<std::size_t>(1, p_.calibration_collisions));
 }
 
 void CnObserver::sweep(double t) {
-  for (std::size_t i = 0; i < used_.size(); ++i) {
-    std::uint32_t* pp = &slot_partner_[i * kSlots];
-    double* tt = &slot_time_[i * kSlots];
-    std::uint32_t w = 0;
-    for (std::uint32_t s = 0; s < used_[i]; ++s)
-      if (t - tt[s] <= memory_) {
-        pp[w] = pp[s];
-        tt[w] = tt[s];
-        ++w;
+  const double shift = t - base_;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slots& r = slots_[i];
+    for (std::uint32_t s = 0; s < kSlots; ++s) {
+      if (r.partner[s] == kEmpty) continue;
+      const double age = shift - static_cast<double>(r.t[s]);
+      if (age > memory_) {
+        r.partner[s] = kEmpty;
+        r.t[s] = -std::numeric_limits<float>::infinity();
+        --entries_;
+      } else {
+        r.t[s] = static_cast<float>(static_cast<double>(r.t[s]) - shift);
       }
-    entries_ -= used_[i] - w;
-    used_[i] = static_cast<std::uint8_t>(w);
+    }
+    if (!overflows(i)) continue;
     auto& v = overflow_[i];
     const std::size_t before = v.size();
-    std::erase_if(v, [&](const Recent& r) { return t - r.t > memory_; });
+    std::erase_if(v, [&](const Recent& e) { return t - e.t > memory_; });
     entries_ -= before - v.size();
+    if (v.empty()) has_overflow_[i / 64] &= ~(std::uint64_t{1} << (i % 64));
   }
-  next_sweep_ = t + memory_;
+  base_ = t;
+  next_sweep_ = t + 0.25 * memory_;
 }
 
 void CnObserver::add(double c, bool eligible, bool interval, double* row) const {
+  // Branch free: whether a collision is eligible or in P_interval is a coin toss; the overflow
+  // bins (one past each histogram) take the speeds beyond the last edge.
   const double c2 = c * c;
-  const auto k = static_cast<std::size_t>(c / width_);
+  const std::size_t nb = p_.bins;
+  const double q = c * inv_width_;
+  const std::size_t k = q < static_cast<double>(nb) ? static_cast<std::size_t>(q) : nb;
+  const double el = eligible ? 1.0 : 0.0, in = eligible && interval ? 1.0 : 0.0;
   row[kAll] += 1.0;
   row[kCn2All] += c2;
-  if (k < p_.bins)
-    row[kBins + k] += 1.0;
-  else
-    row[kOverAll] += 1.0;
-  if (!eligible) return;
-  row[kEligible] += 1.0;
-  if (!interval) return;
-  row[kInterval] += 1.0;
-  row[kCn2Interval] += c2;
-  if (k < p_.bins)
-    row[kBins + p_.bins + k] += 1.0;
-  else
-    row[kOverInterval] += 1.0;
+  row[k == nb ? std::size_t{kOverAll} : kBins + k] += 1.0;
+  row[kEligible] += el;
+  row[kInterval] += in;
+  row[kCn2Interval] += in * c2;
+  row[k == nb ? std::size_t{kOverInterval} : kBins + nb + k] += in;
 }
 
 void CnObserver::on_collision(const Collision& c) {
   const double t = c.t;
   if (t >= next_sweep_) sweep(t);
-  const std::uint32_t lo = std::min(c.i, c.j), hi = std::max(c.i, c.j);
-  std::uint32_t* pp = &slot_partner_[static_cast<std::size_t>(lo) * kSlots];
-  double* tt = &slot_time_[static_cast<std::size_t>(lo) * kSlots];
-  const std::uint32_t n = used_[lo];
-  double last = -std::numeric_limits<double>::infinity();
-  std::uint32_t hit = kSlots, stale = kSlots;
-  for (std::uint32_t s = 0; s < n; ++s) {
-    if (pp[s] == hi) {
-      hit = s;
-      break;
-    }
-    if (stale == kSlots && t - tt[s] > memory_) stale = s;
+  // The pair is kept by one of its particles chosen by parity (the lower index if i + j is odd,
+  // else the higher): every particle keeps about half of its pairs, whatever its index (keeping
+  // all at the lower index overflows the low indices' slots at nu = 0.40).
+  const std::uint32_t lo0 = std::min(c.i, c.j), hi0 = std::max(c.i, c.j);
+  const bool odd = ((c.i ^ c.j) & 1u) != 0;
+  const std::uint32_t lo = odd ? lo0 : hi0, hi = odd ? hi0 : lo0;  // owner, partner
+  Slots& r = slots_[lo];
+  const double rel = t - base_;
+  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory_);
+  // The pair's slot and the forgotten (or free) slots as bit masks over the line.
+  std::uint32_t hit = 0, old = 0;
+  for (std::uint32_t s = 0; s < kSlots; ++s) {
+    hit |= static_cast<std::uint32_t>(r.partner[s] == hi) << s;
+    old |= static_cast<std::uint32_t>(now - r.t[s] > mem) << s;
   }
-  if (hit < kSlots) {
-    last = tt[hit];
-    tt[hit] = t;
+  bool interval = true;  // the pair did not collide within the memory time (or never)
+  if (hit != 0 || (old != 0 && !overflows(lo))) [[likely]] {
+    // The pair's slot, or else the first forgotten or free one (selects, not branches: which
+    // case it is is a coin toss).
+    const auto s = static_cast<std::uint32_t>(__builtin_ctz(hit != 0 ? hit : old));
+    interval = hit == 0 || rel - static_cast<double>(r.t[s]) > memory_;
+    entries_ += r.partner[s] == kEmpty ? 1 : 0;
+    peak_entries_ = std::max(peak_entries_, entries_);
+    r.partner[s] = hi;
+    r.t[s] = now;
   } else {
     bool found = false;
-    for (auto& r : overflow_[lo])
-      if (r.partner == hi) {
-        last = r.t;
-        r.t = t;
+    for (auto& e : overflow_[lo])
+      if (e.partner == hi) {
+        interval = t - e.t > memory_;
+        e.t = t;
         found = true;
         break;
       }
     if (!found) {
-      if (stale < kSlots) {  // a forgotten pair's slot
-        pp[stale] = hi;
-        tt[stale] = t;
+      if (old != 0) {  // a forgotten pair's slot, or a free one
+        const auto s = static_cast<std::uint32_t>(__builtin_ctz(old));
+        if (r.partner[s] == kEmpty) peak_entries_ = std::max(peak_entries_, ++entries_);
+        r.partner[s] = hi;
+        r.t[s] = now;
       } else {
-        if (n < kSlots) {
-          pp[n] = hi;
-          tt[n] = t;
-          used_[lo] = static_cast<std::uint8_t>(n + 1);
-        } else {
-          overflow_[lo].push_back({hi, t});
-        }
+        overflow_[lo].push_back({hi, t});
+        has_overflow_[lo / 64] |= std::uint64_t{1} << (lo % 64);
         peak_entries_ = std::max(peak_entries_, ++entries_);
       }
     }
   }
   const bool eligible = t >= t_warm_;
-  const bool interval = t - last > memory_;
   const double speed = std::abs(c.cn);
   if (width_ == 0.0) {
     pending_.push_back({speed, eligible, interval, sums_.blocks()});
@@ -121,6 +131,7 @@ void CnObserver::calibrate() {
   for (const auto& q : pending_) s += q.c * q.c;
   t_cal_ = pending_.empty() ? 0.0 : s / (4.0 * static_cast<double>(pending_.size()));
   width_ = t_cal_ > 0.0 ? p_.width_over_sqrt_t * std::sqrt(t_cal_) : 1.0;
+  inv_width_ = 1.0 / width_;
   // Bin the buffered collisions into the blocks they belong to.
   std::vector<double> raw = sums_.raw();
   std::vector<double> cur = sums_.raw_current();
@@ -215,63 +226,64 @@ void CnObserver::save_extra(ckpt::Writer& w, const std::string& prefix) const {
   w.put(prefix + "pending_c", pc);
   w.put(prefix + "pending_flags", pflags);
   w.put(prefix + "pending_block", pblock);
-  // The pair memory, flattened: per particle its inline slots then its overflow, in order.
-  std::vector<std::uint32_t> count(used_.size()), inline_count(used_.size()), partner;
-  std::vector<double> t;
-  partner.reserve(entries_);
-  t.reserve(entries_);
-  for (std::size_t i = 0; i < used_.size(); ++i) {
-    inline_count[i] = used_[i];
-    count[i] = static_cast<std::uint32_t>(used_[i] + overflow_[i].size());
-    for (std::uint32_t s = 0; s < used_[i]; ++s) {
-      partner.push_back(slot_partner_[i * kSlots + s]);
-      t.push_back(slot_time_[i * kSlots + s]);
-    }
+  // The pair memory exactly: the inline lines as they are (free slots included, so that slot
+  // reuse continues as it would have), the overflow flattened per particle.
+  std::vector<std::uint32_t> partner, count(slots_.size()), over_partner;
+  std::vector<float> tin;
+  std::vector<double> over_t;
+  partner.reserve(slots_.size() * kSlots);
+  tin.reserve(slots_.size() * kSlots);
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    partner.insert(partner.end(), std::begin(slots_[i].partner), std::end(slots_[i].partner));
+    tin.insert(tin.end(), std::begin(slots_[i].t), std::end(slots_[i].t));
+    count[i] = static_cast<std::uint32_t>(overflow_[i].size());
     for (const auto& e : overflow_[i]) {
-      partner.push_back(e.partner);
-      t.push_back(e.t);
+      over_partner.push_back(e.partner);
+      over_t.push_back(e.t);
     }
   }
-  w.put(prefix + "recent_inline", inline_count);
+  w.value(prefix + "base", base_);
   w.value(prefix + "next_sweep", next_sweep_);
-  w.put(prefix + "recent_count", count);
-  w.put(prefix + "recent_partner", partner);
-  w.put(prefix + "recent_time", t);
+  w.put(prefix + "slot_partner", partner);
+  w.put(prefix + "slot_time", tin);
+  w.put(prefix + "overflow_count", count);
+  w.put(prefix + "overflow_partner", over_partner);
+  w.put(prefix + "overflow_time", over_t);
 }
 
 void CnObserver::load_extra(const ckpt::Reader& r, const std::string& prefix) {
   width_ = r.value<double>(prefix + "width");
+  inv_width_ = width_ > 0.0 ? 1.0 / width_ : 0.0;
   t_cal_ = r.value<double>(prefix + "t_cal");
   entries_ = r.value<std::uint64_t>(prefix + "entries");
   peak_entries_ = r.value<std::uint64_t>(prefix + "peak_entries");
   const auto pc = r.get<double>(prefix + "pending_c");
   const auto pflags = r.get<std::uint8_t>(prefix + "pending_flags");
   const auto pblock = r.get<std::uint64_t>(prefix + "pending_block");
-  const auto count = r.get<std::uint32_t>(prefix + "recent_count");
-  const auto inline_count = r.get<std::uint32_t>(prefix + "recent_inline");
-  const auto partner = r.get<std::uint32_t>(prefix + "recent_partner");
-  const auto t = r.get<double>(prefix + "recent_time");
+  base_ = r.value<double>(prefix + "base");
   next_sweep_ = r.value<double>(prefix + "next_sweep");
+  const auto partner = r.get<std::uint32_t>(prefix + "slot_partner");
+  const auto tin = r.get<float>(prefix + "slot_time");
+  const auto count = r.get<std::uint32_t>(prefix + "overflow_count");
+  const auto over_partner = r.get<std::uint32_t>(prefix + "overflow_partner");
+  const auto over_t = r.get<double>(prefix + "overflow_time");
   std::size_t total = 0;
-  bool ok = count.size() == used_.size() && inline_count.size() == used_.size();
-  for (std::size_t i = 0; ok && i < count.size(); ++i) {
-    total += count[i];
-    ok = inline_count[i] <= kSlots && inline_count[i] <= count[i];
-  }
-  if (!ok || pflags.size() != pc.size() || pblock.size() != pc.size() || total != partner.size() || total != t.size())
+  for (const auto c : count) total += c;
+  if (partner.size() != slots_.size() * kSlots || tin.size() != partner.size() || count.size() != slots_.size() ||
+      pflags.size() != pc.size() || pblock.size() != pc.size() || total != over_partner.size() ||
+      total != over_t.size())
     throw IoError(r.source() + ": checkpoint state of the cn observer does not fit this run");
   pending_.clear();
   for (std::size_t k = 0; k < pc.size(); ++k)
     pending_.push_back({pc[k], (pflags[k] & 1) != 0, (pflags[k] & 2) != 0, static_cast<std::size_t>(pblock[k])});
   std::size_t at = 0;
-  for (std::size_t i = 0; i < used_.size(); ++i) {
-    used_[i] = static_cast<std::uint8_t>(inline_count[i]);
-    for (std::uint32_t s = 0; s < inline_count[i]; ++s, ++at) {
-      slot_partner_[i * kSlots + s] = partner[at];
-      slot_time_[i * kSlots + s] = t[at];
-    }
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    std::copy_n(partner.begin() + static_cast<std::ptrdiff_t>(i * kSlots), kSlots, slots_[i].partner);
+    std::copy_n(tin.begin() + static_cast<std::ptrdiff_t>(i * kSlots), kSlots, slots_[i].t);
     overflow_[i].clear();
-    for (std::uint32_t k = inline_count[i]; k < count[i]; ++k, ++at) overflow_[i].push_back({partner[at], t[at]});
+    for (std::uint32_t k = 0; k < count[i]; ++k, ++at) overflow_[i].push_back({over_partner[at], over_t[at]});
+    const std::uint64_t bit = std::uint64_t{1} << (i % 64);
+    has_overflow_[i / 64] = count[i] != 0 ? (has_overflow_[i / 64] | bit) : (has_overflow_[i / 64] & ~bit);
   }
 }
 

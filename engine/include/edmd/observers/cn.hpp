@@ -17,7 +17,7 @@
 // calibration_temperature, memory_time, warmup_time, collisional_temperature; datasets
 // edges [bins+1], all/{density,density_error,counts}, interval/{...}, each group with attributes
 // collisions, overflow. /results/{cn_interval_temperature, cn_interval_fraction}.
-// Cost: a scan of the recent partners of both particles per collision (~10 entries), no samples.
+// Cost: one cache line of recent partners per collision (compare masks, no search loop), no samples.
 #include <cstdint>
 #include <vector>
 
@@ -67,25 +67,35 @@ class CnObserver : public obs::BlockedObserver {
     bool eligible, interval;
     std::size_t block;
   };
-  // Pairs that collided within the memory time, kept at the lower index of the pair: kSlots
-  // inline slots per particle (one or two cache lines: about 5 live pairs per particle at
-  // nu = 0.58) and a rarely used overflow list. An entry older than the memory time counts as
-  // forgotten when it is looked up and its slot is reused; a sweep every memory time removes
-  // the rest, so at most the pairs of the last two memory times are held.
+  // Pairs that collided within the memory time, kept by one particle of the pair: kSlots
+  // inline slots per particle in one cache line (about 5 live pairs per particle at nu = 0.58)
+  // and a rarely used overflow list. A collision looks its pair up with compare masks over the
+  // whole line (where the pair sits is a coin toss for a branch predictor); an entry older than
+  // the memory time counts as forgotten and its slot is reused; a sweep every memory time
+  // empties the rest, so at most the pairs of the last two memory times are held. Inline times
+  // are floats relative to the last sweep (|t - base| < 2 memory: rounding below 2.4e-7 of the
+  // memory time, which only decides pairs colliding that close to exactly one memory time apart).
   static constexpr std::uint32_t kSlots = 8;
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  struct alignas(64) Slots {
+    std::uint32_t partner[kSlots];  // kEmpty: free
+    float t[kSlots];                // time - base_ (-inf when free: always forgotten)
+  };
   void sweep(double t);
+  bool overflows(std::size_t i) const noexcept { return ((has_overflow_[i / 64] >> (i % 64)) & 1u) != 0; }
   void add(double c, bool eligible, bool interval, double* row) const;
   void calibrate();
 
   CnParams p_;
   double memory_;
   double t_warm_;
-  double width_ = 0.0;  // 0 until calibrated
+  double width_ = 0.0;      // 0 until calibrated
+  double inv_width_ = 0.0;  // 1 / width_
   double t_cal_ = 0.0;
-  std::vector<std::uint32_t> slot_partner_;  // n * kSlots
-  std::vector<double> slot_time_;            // n * kSlots
-  std::vector<std::uint8_t> used_;           // slots in use per particle
-  std::vector<std::vector<Recent>> overflow_;
+  double base_;             // time origin of the inline slot times: the last sweep
+  std::vector<Slots> slots_;
+  std::vector<std::vector<Recent>> overflow_;  // absolute times
+  std::vector<std::uint64_t> has_overflow_;    // bit i: overflow_[i] not empty (kB, stays in L1)
   double next_sweep_;
   std::size_t entries_ = 0, peak_entries_ = 0;
   std::vector<Pending> pending_;
