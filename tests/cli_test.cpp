@@ -137,6 +137,26 @@ TEST_F(Cli, TargetErrorStopsEarlyAndSaysSo) {
   EXPECT_LT(rd.attr_int("/diagnostics/production", "collisions"), 1000 * rd.attr_int("/parameters", "N"));
 }
 
+TEST_F(Cli, TargetErrorWaitsForTheObserversSummaries) {
+  // The observers' summaries are asked for too: with rare g(r) snapshots the contact value is the
+  // slowest to converge, and the run goes on until its error is below the target as well.
+  const std::string common = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
+                             "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";
+  const Result r = sh(common + "--observe tcoll,cn,rdf --observer-param rdf.every=5 --out " + file("o.h5"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  edmd::io::H5Reader rd(file("o.h5"));
+  EXPECT_EQ(rd.attr_string("/diagnostics", "production_stopped_on"), "target_error");
+  for (const char* name : {"temperature", "collisional_temperature", "cn_interval_temperature", "rdf_contact_peak"}) {
+    const std::string d = std::string("/results/") + name;
+    EXPECT_LE(rd.attr_double(d, "error") / rd.read_scalar(d), 0.05) << name;
+  }
+  // The same run without observers stops on its own errors, several times earlier.
+  const Result q = sh(common + "--out " + file("q.h5"));
+  ASSERT_EQ(q.code, 0) << q.out;
+  edmd::io::H5Reader rq(file("q.h5"));
+  EXPECT_LT(3 * rq.attr_int("/diagnostics/production", "collisions"), rd.attr_int("/diagnostics/production", "collisions"));
+}
+
 TEST_F(Cli, SigtermLeavesNoOutputAndExits143) {
   // With checkpoints off the directory stays empty; with them on (the default) the only file
   // is the checkpoint (resuming from it is tested in checkpoint_restart_test.sh).

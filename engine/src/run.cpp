@@ -146,16 +146,24 @@ Stationarity stationarity(const ScalarsObserver& transient) {
 constexpr std::size_t kMinTargetBlocks = 20;
 
 // The largest relative batch-means error among the scalars this run is about.
-double worst_relative_error(const ScalarsObserver& scalars, const RunParams& p) {
+// The largest relative error among the observables the run was asked for: the core scalars
+// T, N, omega0 (and S under shear, Gamma if inelastic) and each attached observer's accuracy
+// estimates. An error that cannot be estimated counts as not reached.
+double worst_relative_error(const ScalarsObserver& scalars, const RunParams& p,
+                            const std::vector<std::unique_ptr<MeasurementObserver>>& extra) {
   double worst = 0.0;
+  auto take = [&](const Estimate& e) {
+    const double rel = std::abs(e.error / e.value);
+    worst = std::max(worst, std::isfinite(rel) ? rel : kNever);
+  };
   for (const auto& r : scalars.results()) {
     const bool wanted = r.name == "temperature" || r.name == "normal_stress" || r.name == "collision_frequency" ||
                         (p.sheared() && r.name == "shear_stress") ||
                         (p.restitution < 1.0 && r.name == "dissipation_rate");
-    if (!wanted) continue;
-    const double rel = std::abs(r.estimate.error / r.estimate.value);
-    worst = std::max(worst, std::isfinite(rel) ? rel : kNever);
+    if (wanted) take(r.estimate);
   }
+  for (const auto& o : extra)
+    for (const auto& r : o->accuracy_estimates(scalars)) take(r.estimate);
   return worst;
 }
 
@@ -513,7 +521,7 @@ RunOutcome execute_run(const RunParams& p) {
       sim->run(StopCondition{.collisions = chunk});
       ctl.done += chunk;
       const bool stop_on_error = p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks &&
-                                 (ctl.worst_error = worst_relative_error(scalars, p)) <= p.target_error;
+                                 (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error;
       if (stop_on_error) {
         stopped_on = "target_error";
         break;

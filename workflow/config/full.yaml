@@ -24,6 +24,19 @@ defaults:
   tc_time: 0.0
   observe: [profile]
 
+# Accuracy per figure (issue 6): every production stops when the relative batch-means errors of
+# what its run measures reach target_error (edmd run --target-error: T, N, S, Gamma, omega0 and
+# the attached observers' summaries -- tcoll: T_coll, cn: <c_n^2>/4 of P_interval, rdf: the
+# contact value of g(r)), with the paper's 10^4 collisions per particle as the longest run.
+#   Fig. 4 (e = 0.98 inset): T_coll - T is 0.5-1.3 % of T below nu = 0.45; errors of 0.3 % on
+#     both resolve it (measured at 10^4 collisions per particle: 0.1-0.2 %, strongly correlated).
+#   Figs. 1, 3, 8: S, N, Gamma on log axes and theory/simulation gaps of 5-40 %: 1 % would do, but
+#     they share the sweep runs with Fig. 4, so the sweep runs to Fig. 4's 0.3 %.
+#   Fig. 2a: contact peaks of 17-136 compared within 25 %; Figs. 5, 6: <c_n^2>_interval/4 against
+#     T and T_coll within 5-10 %. Their state points are sweep points: the same 0.3 % keeps them
+#     one simulation each (a different target would make a second run of the same state).
+#   Fig. 7: its precision is that of its correlation snapshots, which the target does not judge:
+#     the 40^3 run keeps the full length.
 run_sets:
   sweep:
     description: "nu sweeps for e = 0.70, 0.92, 0.98 (Figs. 1, 2b, 3, 4, 8); PHYSICS.md grid"
@@ -32,7 +45,7 @@ run_sets:
     nu: [0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50, 0.52, 0.54, 0.56, 0.58, 0.60]
     relax: 100
     collisions_per_particle: 10000
-    target_error: null
+    target_error: 0.003
   rdf:
     description: "g(r) at nu = 0.58 for the three e (Fig. 2a)"
     box: [20, 10, 40]
@@ -40,7 +53,7 @@ run_sets:
     nu: [0.58]
     relax: 100
     collisions_per_particle: 10000
-    target_error: null
+    target_error: 0.003
   cn_e092:
     description: "pre-collisional c_n distributions, e = 0.92, nu = 0.40 and 0.58 (Fig. 5)"
     box: [20, 10, 40]
@@ -48,7 +61,7 @@ run_sets:
     nu: [0.40, 0.58]
     relax: 100
     collisions_per_particle: 10000
-    target_error: null
+    target_error: 0.003
   cn_e070:
     description: "pre-collisional c_n distributions, e = 0.70, nu = 0.58 (Fig. 6)"
     box: [20, 10, 40]
@@ -56,7 +69,7 @@ run_sets:
     nu: [0.58]
     relax: 100
     collisions_per_particle: 10000
-    target_error: null
+    target_error: 0.003
   corr:
     description: "spatial velocity correlations in the 40^3 box, e = 0.92, nu = 0.55 (Fig. 7)"
     box: [40, 40, 40]

@@ -28,7 +28,8 @@ struct RunParams {
   double tc_time = 0.0;                   // TC model threshold (0 = off)
   std::uint64_t batches = 50;             // production blocks for batch means
   double sample_interval = 0.0;           // time between samples; 0 = automatic
-  double target_error = 0.0;              // stop when every core scalar's relative error is below this (0 = off);
+  double target_error = 0.0;              // stop when the relative errors of the core scalars and of the observers'
+                                          // accuracy estimates are all below this (0 = off);
                                           // collisions_per_particle is then the maximum length
   double block_collisions_per_particle = 50.0;  // block length with a target error (>= 20 blocks before stopping)
   std::vector<std::string> observe;       // paper observers to attach to the production (registry names)

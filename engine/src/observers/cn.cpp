@@ -177,6 +177,13 @@ std::vector<NamedEstimate> CnObserver::results() const {
   return r;
 }
 
+std::vector<NamedEstimate> CnObserver::accuracy_estimates(const ScalarsObserver& /*scalars*/) const {
+  auto r = results();
+  r.resize(1);  // cn_interval_temperature
+  if (width_ == 0.0) r[0].estimate = Estimate{std::nan(""), std::nan("")};  // collisions still buffered
+  return r;
+}
+
 void CnObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const std::string g = "/observables/cn";
   w.create_group(g);

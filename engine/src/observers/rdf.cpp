@@ -231,6 +231,10 @@ std::vector<double> RdfObserver::counts() const {
   return {t.begin() + kBins, t.end()};
 }
 
+std::vector<NamedEstimate> RdfObserver::accuracy_estimates(const ScalarsObserver& /*scalars*/) const {
+  return {{"rdf_contact_peak", contact_peak(), "1", "g(r) in the first bin at r >= 1"}};
+}
+
 void RdfObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) const {
   const std::string g = "/observables/rdf";
   w.create_group(g);

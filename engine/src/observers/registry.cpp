@@ -13,6 +13,10 @@
 
 namespace edmd {
 
+std::vector<NamedEstimate> MeasurementObserver::accuracy_estimates(const ScalarsObserver& /*scalars*/) const {
+  return {};
+}
+
 const std::vector<ObserverInfo>& observer_catalogue() {
   static const std::vector<ObserverInfo> c{
       {"tcoll",

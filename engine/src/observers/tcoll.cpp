@@ -37,6 +37,12 @@ std::vector<NamedEstimate> TcollObserver::results(const ScalarsObserver& scalars
   return r;
 }
 
+std::vector<NamedEstimate> TcollObserver::accuracy_estimates(const ScalarsObserver& scalars) const {
+  auto r = results(scalars);
+  r.resize(1);  // collisional_temperature (g0_measured follows from T and omega0)
+  return r;
+}
+
 void TcollObserver::write(io::H5Writer& w, const ScalarsObserver& scalars) const {
   const std::string g = "/observables/tcoll";
   w.create_group(g);

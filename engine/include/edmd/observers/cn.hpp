@@ -52,6 +52,8 @@ class CnObserver : public obs::BlockedObserver {
   std::size_t memory_entries() const noexcept { return entries_; }
   std::size_t memory_peak() const noexcept { return peak_entries_; }
   std::vector<NamedEstimate> results() const;
+  // <c_n^2>/4 over P_interval: the width of the rarer of the two distributions.
+  std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const override;
 
  protected:
   void save_extra(ckpt::Writer& w, const std::string& prefix) const override;

@@ -50,6 +50,8 @@ class RdfObserver : public obs::BlockedObserver {
   // g per bin (value, error) over the closed blocks.
   std::vector<Estimate> g() const;
   Estimate contact_peak() const;
+  // The contact value.
+  std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const override;
   std::size_t contact_bin() const noexcept { return contact_bin_; }
   double snapshots() const;
   double underflow() const;

@@ -19,6 +19,7 @@ class Writer;
 class Reader;
 }
 class ScalarsObserver;
+struct NamedEstimate;
 
 // What an observer may know about the run it is attached to (production part).
 struct ObserverContext {
@@ -52,6 +53,11 @@ class MeasurementObserver : public Observer {
   // description), in the same form as ScalarsObserver::write. `scalars` gives the core
   // estimators' blocks for combined estimates such as g0,m(nu; T, omega0).
   virtual void write(io::H5Writer& w, const ScalarsObserver& scalars) const = 0;
+  // The estimates by which `edmd run --target-error` judges this observer's precision, from the
+  // blocks closed so far: its scalar summary (T_coll, the second moment of P_interval, the
+  // contact value of g(r)). Empty: the observer has none, and the other observables set the
+  // length. Errors that cannot be estimated yet are NaN (never "reached").
+  virtual std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const;
   // Checkpoints: every accumulator as exact bytes under keys starting with `prefix`; load_state
   // on an observer made from the same context restores it bit for bit.
   virtual void save_state(ckpt::Writer& w, const std::string& prefix) const = 0;

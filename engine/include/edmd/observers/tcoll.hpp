@@ -36,6 +36,8 @@ class TcollObserver : public obs::BlockedObserver {
   }
   // The results, given the core scalars of the same production.
   std::vector<NamedEstimate> results(const ScalarsObserver& scalars) const;
+  // T_coll.
+  std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const override;
   void write(io::H5Writer& w, const ScalarsObserver& scalars) const override;
 };
 
