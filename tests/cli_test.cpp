@@ -137,6 +137,22 @@ TEST_F(Cli, TargetErrorStopsEarlyAndSaysSo) {
   EXPECT_LT(rd.attr_int("/diagnostics/production", "collisions"), 1000 * rd.attr_int("/parameters", "N"));
 }
 
+TEST_F(Cli, TargetErrorRespectsTheMinimumLength) {
+  const std::string common = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
+                             "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";
+  const Result r = sh(common + "--min-collisions-per-particle 600 --out " + file("m.h5"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  edmd::io::H5Reader rd(file("m.h5"));
+  EXPECT_EQ(rd.attr_string("/diagnostics", "production_stopped_on"), "target_error");
+  EXPECT_GE(rd.attr_int("/diagnostics/production", "collisions"), 300 * rd.attr_int("/parameters", "N"));
+  EXPECT_EQ(rd.attr_double("/parameters", "min_collisions_per_particle"), 600.0);
+  // A minimum above the maximum is refused before anything runs.
+  const Result bad = sh(common + "--min-collisions-per-particle 200000 --out " + file("b.h5"));
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--min-collisions-per-particle"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(file("b.h5")));
+}
+
 TEST_F(Cli, TargetErrorWaitsForTheObserversSummaries) {
   // The observers' summaries are asked for too: with rare g(r) snapshots the contact value is the
   // slowest to converge, and the run goes on until its error is below the target as well.

@@ -134,6 +134,9 @@ int cli_main(int argc, char** argv) {
                   "below this (0 = off; --collisions-per-particle is then the maximum)")->capture_default_str();
   run->add_option("--block-collisions-per-particle", rp.block_collisions_per_particle,
                   "with --target-error: block length in collisions per particle (at least 20 blocks)")->capture_default_str();
+  run->add_option("--min-collisions-per-particle", rp.min_collisions_per_particle,
+                  "with --target-error: the shortest production (collisions per particle): batch-means errors cannot "
+                  "see drifts slower than the run so far")->capture_default_str();
   run->add_option("--sample-interval", rp.sample_interval,
                   "time between samples of the kinetic quantities; 0 = automatic (20 per block)")->capture_default_str();
   std::string observe_text;

@@ -202,6 +202,10 @@ void validate(const RunParams& p) {
     throw InputError(fmt::format("--target-error {} must lie in [0, 1)", p.target_error));
   if (!finite_positive(p.block_collisions_per_particle))
     throw InputError(fmt::format("--block-collisions-per-particle {} must be > 0", p.block_collisions_per_particle));
+  if (!(std::isfinite(p.min_collisions_per_particle) && p.min_collisions_per_particle >= 0.0 &&
+        p.min_collisions_per_particle <= p.collisions_per_particle))
+    throw InputError(fmt::format("--min-collisions-per-particle {} must lie in [0, --collisions-per-particle = {}]",
+                                 p.min_collisions_per_particle, p.collisions_per_particle));
   if (!(std::isfinite(p.sample_interval) && p.sample_interval >= 0.0))
     throw InputError(fmt::format("--sample-interval {} must be >= 0", p.sample_interval));
   if (p.out.empty()) throw InputError("--out is required");
@@ -242,10 +246,12 @@ std::string run_fingerprint(const RunParams& p) {
   std::string f = fmt::format(
       "engine={};--nu={:a};--e={:a};--box={:a},{:a},{:a};--shear-rate={:a};--seed={};--relax={:a};"
       "--collisions-per-particle={:a};--from={};--temperature={};--compression-rate={:a};--tc-time={:a};"
-      "--batches={};--sample-interval={:a};--target-error={:a};--block-collisions-per-particle={:a};--observe=",
+      "--batches={};--sample-interval={:a};--target-error={:a};--block-collisions-per-particle={:a};"
+      "--min-collisions-per-particle={:a};--observe=",
       git_version(), p.nu, p.restitution, p.box[0], p.box[1], p.box[2], p.shear_rate, p.seed, p.relax,
       p.collisions_per_particle, p.from, p.initial_temperature ? fmt::format("{:a}", *p.initial_temperature) : "default",
-      p.compression_rate, p.tc_time, p.batches, p.sample_interval, p.target_error, p.block_collisions_per_particle);
+      p.compression_rate, p.tc_time, p.batches, p.sample_interval, p.target_error, p.block_collisions_per_particle,
+      p.min_collisions_per_particle);
   for (std::size_t k = 0; k < p.observe.size(); ++k) f += (k ? "," : "") + p.observe[k];
   f += ";--observer-param=";
   for (const auto& [k, v] : p.observer_options) f += fmt::format("{}:{:a},", k, v);
@@ -482,6 +488,7 @@ RunOutcome execute_run(const RunParams& p) {
   // Production: C N / 2 collisions in `batches` blocks; or, with a target error, blocks of
   // block_collisions_per_particle until the relative errors are reached (C N / 2 at most).
   const auto total = static_cast<std::uint64_t>(std::ceil(p.collisions_per_particle * static_cast<double>(n) / 2.0));
+  const auto least = static_cast<std::uint64_t>(std::ceil(p.min_collisions_per_particle * static_cast<double>(n) / 2.0));
   if (ctl.phase == Phase::relax) {
     ctl.per_block =
         p.target_error > 0.0
@@ -521,7 +528,7 @@ RunOutcome execute_run(const RunParams& p) {
       sim->run(StopCondition{.collisions = chunk});
       ctl.done += chunk;
       const bool stop_on_error = p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks &&
-                                 (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error;
+                                 ctl.done >= least && (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error;
       if (stop_on_error) {
         stopped_on = "target_error";
         break;
@@ -557,6 +564,7 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(par, "batches", static_cast<std::int64_t>(p.batches));
   w.set_attr(par, "target_error", p.target_error);
   w.set_attr(par, "block_collisions_per_particle", p.block_collisions_per_particle);
+  w.set_attr(par, "min_collisions_per_particle", p.min_collisions_per_particle);
   w.set_attr(par, "block_collisions", static_cast<std::int64_t>(per_block));
   w.set_attr(par, "sample_interval", dt_sample);
   w.set_attr(par, "from", p.from);

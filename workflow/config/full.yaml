@@ -37,6 +37,12 @@ defaults:
 #     one simulation each (a different target would make a second run of the same state).
 #   Fig. 7: its precision is that of its correlation snapshots, which the target does not judge:
 #     the 40^3 run keeps the full length.
+# Every run measures at least 5000 collisions per particle (min_collisions_per_particle):
+# batch-means errors cannot see a drift slower than the run so far. Measured (f57db4e): at
+# e = 0.70, nu = 0.45, T drifts from 0.249 to 0.243 over the first 10^4 collisions per particle
+# after the 100 strain units of relaxation; a run stopped at 1000 (its errors 0.18 %) reported
+# T = 0.2482 +- 0.0004 against 0.2428 +- 0.0006 of the baselines' full-length run, and the
+# accuracy study (benchmarks/accuracy_study.py) found error bars trustworthy from 3000-10^4.
 run_sets:
   sweep:
     description: "nu sweeps for e = 0.70, 0.92, 0.98 (Figs. 1, 2b, 3, 4, 8); PHYSICS.md grid"
@@ -46,6 +52,7 @@ run_sets:
     relax: 100
     collisions_per_particle: 10000
     target_error: 0.003
+    min_collisions_per_particle: 5000
   rdf:
     description: "g(r) at nu = 0.58 for the three e (Fig. 2a)"
     box: [20, 10, 40]
@@ -54,6 +61,7 @@ run_sets:
     relax: 100
     collisions_per_particle: 10000
     target_error: 0.003
+    min_collisions_per_particle: 5000
   cn_e092:
     description: "pre-collisional c_n distributions, e = 0.92, nu = 0.40 and 0.58 (Fig. 5)"
     box: [20, 10, 40]
@@ -62,6 +70,7 @@ run_sets:
     relax: 100
     collisions_per_particle: 10000
     target_error: 0.003
+    min_collisions_per_particle: 5000
   cn_e070:
     description: "pre-collisional c_n distributions, e = 0.70, nu = 0.58 (Fig. 6)"
     box: [20, 10, 40]
@@ -70,6 +79,7 @@ run_sets:
     relax: 100
     collisions_per_particle: 10000
     target_error: 0.003
+    min_collisions_per_particle: 5000
   corr:
     description: "spatial velocity correlations in the 40^3 box, e = 0.92, nu = 0.55 (Fig. 7)"
     box: [40, 40, 40]

@@ -120,6 +120,7 @@ def _expand_runs():
                     "relax": float(s["relax"]),
                     "collisions_per_particle": float(s["collisions_per_particle"]),
                     "target_error": s.get("target_error"),
+                    "min_collisions_per_particle": s.get("min_collisions_per_particle"),
                     "tc_time": float(s.get("tc_time", DEFAULTS["tc_time"])),
                     "batches": int(s.get("batches", DEFAULTS["batches"])),
                     "observer_params": dict(s.get("observer_params", {})),
@@ -261,6 +262,8 @@ def run_args(rid):
         args.append(f"--tc-time {num(p['tc_time'])}")
     if p.get("target_error") is not None:
         args.append(f"--target-error {num(p['target_error'])}")
+        if p.get("min_collisions_per_particle") is not None:
+            args.append(f"--min-collisions-per-particle {num(p['min_collisions_per_particle'])}")
     if obs:
         args.append("--observe " + ",".join(obs))
     for k, v in sorted(p.get("observer_params", {}).items()):

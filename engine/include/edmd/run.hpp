@@ -32,6 +32,8 @@ struct RunParams {
                                           // accuracy estimates are all below this (0 = off);
                                           // collisions_per_particle is then the maximum length
   double block_collisions_per_particle = 50.0;  // block length with a target error (>= 20 blocks before stopping)
+  double min_collisions_per_particle = 0.0;     // with a target error: never stop before this production length
+                                                // (batch-means errors miss drifts slower than the run so far)
   std::vector<std::string> observe;       // paper observers to attach to the production (registry names)
   std::map<std::string, double> observer_options;  // "<observer>.<parameter>" -> value
   // Checkpoints (see execute_run): file (empty = <out>.checkpoint), interval in wall seconds and
