@@ -137,6 +137,27 @@ TEST_F(Cli, TargetErrorStopsEarlyAndSaysSo) {
   EXPECT_LT(rd.attr_int("/diagnostics/production", "collisions"), 1000 * rd.attr_int("/parameters", "N"));
 }
 
+TEST_F(Cli, ProductionDriftMakesARunNonStationary) {
+  // Nearly elastic and started cold with almost no relaxation: shear heats it through the whole
+  // production (T 2.8 -> 6.3), which the transient test (too short to tell) cannot see.
+  const Result r = sh("run --nu 0.3 --e 0.98 --box 6,5,7 --temperature 1 --relax 0.01 --collisions-per-particle 300 "
+                      "--quiet --out " + file("d.h5"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  edmd::io::H5Reader rd(file("d.h5"));
+  EXPECT_EQ(rd.attr_int("/diagnostics/stationarity", "passed"), 1);
+  EXPECT_EQ(rd.attr_int("/diagnostics/production_drift", "passed"), 0);
+  EXPECT_GT(rd.attr_double("/diagnostics/production_drift", "temperature_last_quarter"),
+            1.5 * rd.attr_double("/diagnostics/production_drift", "temperature_first_quarter"));
+  EXPECT_EQ(rd.read_scalar("/results/stationary"), 0.0);
+  // Relaxed first, the same state point has no drift.
+  const Result q = sh("run --nu 0.3 --e 0.98 --box 6,5,7 --relax 50 --collisions-per-particle 2000 --quiet --out " +
+                      file("s.h5"));
+  ASSERT_EQ(q.code, 0) << q.out;
+  edmd::io::H5Reader rs(file("s.h5"));
+  EXPECT_EQ(rs.attr_int("/diagnostics/production_drift", "passed"), 1);
+  EXPECT_EQ(rs.read_scalar("/results/stationary"), 1.0);
+}
+
 TEST_F(Cli, TargetErrorRespectsTheMinimumLength) {
   const std::string common = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
                              "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";

@@ -112,16 +112,17 @@ struct Stationarity {
   double previous = 0.0, last = 0.0, error = 0.0;  // mean T of the third and last quarter, error of the difference
 };
 
-// Compares the mean temperature of the last two quarters of the transient (one block per sample).
-Stationarity stationarity(const ScalarsObserver& transient) {
+// Mean temperature of quarters of a series of per-block temperatures: quarter `a` against
+// quarter `b` (0-based), each with a batch-means error over 5 sub-batches (the blocks are
+// correlated); they agree when |T_b - T_a| <= 3 err + 1% of T_b. Fewer than `min_blocks` blocks:
+// too short to tell, passes.
+Stationarity compare_quarters(const std::vector<double>& temps, std::size_t a, std::size_t b, std::size_t min_blocks) {
   Stationarity st;
   st.tested = true;
-  const auto temps = transient.sums().per_block([&](const double* s) { return transient.temperature(s); });
   const std::size_t nb = temps.size();
-  if (nb < 40) return st;  // too short to tell; passes by default
+  if (nb < min_blocks) return st;
   const std::size_t q = nb / 4;
   auto mean_err = [&](std::size_t from, std::size_t len, double& m, double& err) {
-    // Batch means over 5 sub-batches: the samples are correlated.
     const std::size_t sub = len / 5;
     double bm[5];
     m = 0.0;
@@ -132,15 +133,31 @@ Stationarity stationarity(const ScalarsObserver& transient) {
       m += bm[k] / 5.0;
     }
     double v = 0.0;
-    for (double b : bm) v += (b - m) * (b - m);
+    for (double x : bm) v += (x - m) * (x - m);
     err = std::sqrt(v / 20.0);
   };
   double ea = 0.0, eb = 0.0;
-  mean_err(nb - 2 * q, q, st.previous, ea);
-  mean_err(nb - q, q, st.last, eb);
+  // The first two quarters start at the first block, the last two end at the last one (nb need
+  // not be a multiple of 4).
+  auto start = [&](std::size_t k) { return k < 2 ? k * q : nb - (4 - k) * q; };
+  mean_err(start(a), q, st.previous, ea);
+  mean_err(start(b), q, st.last, eb);
   st.error = std::sqrt(ea * ea + eb * eb);
   st.passed = std::abs(st.last - st.previous) <= 3.0 * st.error + 0.01 * std::abs(st.last);
   return st;
+}
+
+// The transient (one block per sample): its last two quarters.
+Stationarity stationarity(const ScalarsObserver& transient) {
+  const auto temps = transient.sums().per_block([&](const double* s) { return transient.temperature(s); });
+  return compare_quarters(temps, 2, 3, 40);
+}
+
+// The production so far (its blocks): first against last quarter, so that a slow drift the
+// relaxation did not outlast is seen (batch-means errors alone do not see it).
+Stationarity production_drift(const ScalarsObserver& scalars) {
+  const auto temps = scalars.sums().per_block([&](const double* s) { return scalars.temperature(s); });
+  return compare_quarters(temps, 0, 3, 20);
 }
 
 constexpr std::size_t kMinTargetBlocks = 20;
@@ -528,7 +545,8 @@ RunOutcome execute_run(const RunParams& p) {
       sim->run(StopCondition{.collisions = chunk});
       ctl.done += chunk;
       const bool stop_on_error = p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks &&
-                                 ctl.done >= least && (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error;
+                                 ctl.done >= least && (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error &&
+                                 production_drift(scalars).passed;  // a drifting mean is not yet a result
       if (stop_on_error) {
         stopped_on = "target_error";
         break;
@@ -540,6 +558,7 @@ RunOutcome execute_run(const RunParams& p) {
   }
   const double wall = production_wall();
   scalars.finish(sim->time());
+  const Stationarity drift = production_drift(scalars);
   for (auto& o : extra) o->finish(sim->time());
   sim->clear_observers();
   sim->synchronise();
@@ -624,14 +643,20 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(dg + "/stationarity", "temperature_last_quarter", ctl.st.last);
   w.set_attr(dg + "/stationarity", "difference_error", ctl.st.error);
   w.set_attr(dg + "/stationarity", "rule", std::string("|T_last - T_third| <= 3 err + 0.01 T_last over the transient's last two quarters"));
-  // 1 only for a relaxation that was tested and passed: a run without relaxation (--relax 0,
-  // e.g. a continuation) is not known to be stationary.
-  w.write_scalar("/results/stationary", ctl.st.tested && ctl.st.passed ? 1.0 : 0.0);
+  w.create_group(dg + "/production_drift");
+  w.set_attr(dg + "/production_drift", "passed", static_cast<std::int64_t>(drift.passed));
+  w.set_attr(dg + "/production_drift", "temperature_first_quarter", drift.previous);
+  w.set_attr(dg + "/production_drift", "temperature_last_quarter", drift.last);
+  w.set_attr(dg + "/production_drift", "difference_error", drift.error);
+  w.set_attr(dg + "/production_drift", "rule", std::string("|T_last - T_first| <= 3 err + 0.01 T_last over the production's first and last quarters (passes with fewer than 20 blocks)"));
+  // 1 only for a relaxation that was tested and passed and a production without drift: a run
+  // without relaxation (--relax 0, e.g. a continuation) is not known to be stationary.
+  w.write_scalar("/results/stationary", ctl.st.tested && ctl.st.passed && drift.passed ? 1.0 : 0.0);
   w.set_attr("/results/stationary", "error", 0.0);
   w.set_attr("/results/stationary", "batches", std::int64_t{0});
   w.set_attr("/results/stationary", "batch_autocorrelation", 0.0);
   w.set_attr("/results/stationary", "unit", std::string("1"));
-  w.set_attr("/results/stationary", "description", std::string("1 if the relaxation was tested and passed the stationarity test (0 without relaxation)"));
+  w.set_attr("/results/stationary", "description", std::string("1 if the relaxation was tested and passed the stationarity test (0 without relaxation) and the production's first and last quarters agree in T (diagnostics/production_drift)"));
   w.set_attr(dg, "production_time", sim->time() - t_prod0);
   w.set_attr(dg, "production_wall_seconds", wall);
   w.set_attr(dg, "total_wall_seconds", ctl.wall_total + seconds_since(t_all));
