@@ -146,6 +146,46 @@ Brute brute(const Box& box, double delta, const std::vector<Particle>& p, const 
   return B;
 }
 
+// The resolution --target-error reads from corr: per direction, the amplitude of C^(g)_gg over
+// 1 <= R <= 4 and its largest error over 0.5 <= R <= 4, bins without pairs left out.
+TEST(Corr, AccuracyEstimateIsAmplitudeAndLargestErrorOfTheLongitudinalCurves) {
+  const Box box{{12.0, 12.0, 12.0}, 1.0};
+  Rng rng(5);
+  CorrObserver corr(context(box, 700));
+  const ScalarsObserver scalars(box, 700, 0.0, 1);
+  for (int b = 0; b < 8; ++b) {
+    auto p = test::random_insertion(box, 700, rng);
+    for (auto& q : p) {
+      q.vx = rng.normal() + box.shear_rate * q.z;
+      q.vy = rng.normal();
+      q.vz = rng.normal();
+    }
+    corr.add_snapshot(0.0, p);
+    close_block(corr);
+  }
+  const auto est = corr.accuracy_estimates(scalars);
+  ASSERT_EQ(est.size(), 3u);
+  for (int g = 0; g < 3; ++g) {
+    double amplitude = 0.0, noise = 0.0;
+    int used = 0;
+    for (std::size_t k = 0; k < corr.points(g); ++k) {
+      const double R = corr.R(k);
+      const Estimate c = corr.C(g, g, g, k);
+      if (R < 0.5 - 1e-9 || R > 4.0 + 1e-9 || std::isnan(c.value)) continue;
+      ++used;
+      if (R >= 1.0 - 1e-9) amplitude = std::max(amplitude, std::abs(c.value));
+      noise = std::max(noise, c.error);
+    }
+    EXPECT_GT(used, 20) << g;
+    EXPECT_EQ(est[g].name, std::string("corr_resolution_") + "xyz"[g]);
+    EXPECT_EQ(est[g].estimate.value, amplitude) << g;
+    EXPECT_EQ(est[g].estimate.error, noise) << g;
+    EXPECT_GT(noise, 0.0);
+    // Uncorrelated velocities: the amplitude is noise, a few errors at most.
+    EXPECT_LT(amplitude, 6.0 * noise) << g;
+  }
+}
+
 TEST(PairSearch, RdfAndCorrMatchBruteForceAcrossTheShearedBoundary) {
   // Random points, no hard core (the observers do not care), dense enough that the thin tubes
   // hold pairs, in a box whose edges exercise the wrap of the cell grids.

@@ -130,7 +130,8 @@ int cli_main(int argc, char** argv) {
   run->add_option("--batches", rp.batches, "production blocks for the batch-means errors")->capture_default_str();
   run->add_option("--target-error", rp.target_error,
                   "stop the production when the relative batch-means errors of T, N, S, Gamma and omega0, and of the "
-                  "observers' summaries (tcoll: T_coll; cn: <c_n^2>/4 of P_interval; rdf: contact value), are all "
+                  "observers' summaries (tcoll: T_coll; cn: <c_n^2>/4 of P_interval; rdf: contact value; corr: noise of "
+                  "the longitudinal curves relative to their amplitude), are all "
                   "below this and the production's first and last quarters agree in T (0 = off; --collisions-per-particle is "
                   "then the maximum)")->capture_default_str();
   run->add_option("--block-collisions-per-particle", rp.block_collisions_per_particle,

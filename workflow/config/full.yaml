@@ -35,8 +35,9 @@ defaults:
 #   Fig. 2a: contact peaks of 17-136 compared within 25 %; Figs. 5, 6: <c_n^2>_interval/4 against
 #     T and T_coll within 5-10 %. Their state points are sweep points: the same 0.3 % keeps them
 #     one simulation each (a different target would make a second run of the same state).
-#   Fig. 7: its precision is that of its correlation snapshots, which the target does not judge:
-#     the 40^3 run keeps the full length.
+#   Fig. 7: corr's summary is each longitudinal curve's largest error for 0.5 <= R <= 4 relative
+#     to its amplitude: 1.8-2.5 % at 10^4 collisions per particle (92269bd); the oscillations of
+#     claim C20 are ~25 % of the amplitude, so 4 % still resolves them by > 5 errors.
 # Every run measures at least 5000 collisions per particle (min_collisions_per_particle):
 # batch-means errors cannot see a drift slower than the run so far. Measured (f57db4e): at
 # e = 0.70, nu = 0.45, T drifts from 0.249 to 0.243 over the first 10^4 collisions per particle
@@ -87,7 +88,8 @@ run_sets:
     nu: [0.55]
     relax: 30
     collisions_per_particle: 10000
-    target_error: null
+    target_error: 0.04
+    min_collisions_per_particle: 5000
 
 # Dense states relax fast in strain (many collisions per unit strain) and are the expensive
 # ones; dilute, nearly elastic states cool slowly. Relaxation strain per region:

@@ -141,6 +141,25 @@ Estimate CorrObserver::C(int g, int a, int b, std::size_t k) const {
   return obs::ratio(sums_, num_col(g, a, b, k), den_col(g, k));
 }
 
+std::vector<NamedEstimate> CorrObserver::accuracy_estimates(const ScalarsObserver& /*scalars*/) const {
+  std::vector<NamedEstimate> r;
+  for (int g = 0; g < 3; ++g) {
+    double amplitude = 0.0, noise = 0.0;
+    for (std::size_t k = 0; k < npts_[g]; ++k) {
+      const double R = this->R(k);
+      if (R < 0.5 - 1e-9 || R > 4.0 + 1e-9) continue;
+      const Estimate c = C(g, g, g, k);
+      if (std::isnan(c.value)) continue;  // no pairs at this R (inside contact)
+      if (R >= 1.0 - 1e-9) amplitude = std::max(amplitude, std::abs(c.value));
+      noise = std::isnan(c.error) ? c.error : std::max(noise, c.error);  // NaN: not yet estimable
+      if (std::isnan(noise)) break;
+    }
+    r.push_back({std::string("corr_resolution_") + "xyz"[g], Estimate{amplitude, noise}, "sigma^2 gammadot^2",
+                 "amplitude of C^(g)_gg for 1 <= R <= 4 (value) and its largest error for 0.5 <= R <= 4"});
+  }
+  return r;
+}
+
 double CorrObserver::pairs(int g, std::size_t k) const {
   double s = 0.0;
   for (std::size_t b = 0; b < sums_.blocks(); ++b) s += sums_.block(b)[den_col(g, k)];

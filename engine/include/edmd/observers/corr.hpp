@@ -54,6 +54,10 @@ class CorrObserver : public obs::BlockedObserver {
   // Ordered pairs counted at point k over all snapshots.
   double pairs(int g, std::size_t k) const;
   double snapshots() const;
+  // Per direction g, the resolution of the longitudinal curve C^(g)_gg: value = its amplitude
+  // (largest |C| for 1 <= R <= 4), error = its largest error for 0.5 <= R <= 4 (the range of the
+  // paper's oscillations), so that error / value is the noise relative to the signal.
+  std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const override;
 
  protected:
   void save_extra(ckpt::Writer& w, const std::string& prefix) const override { clock_.save(w, prefix); }
