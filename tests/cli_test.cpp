@@ -124,9 +124,13 @@ TEST_F(Cli, FromContinuesTheFinalConfiguration) {
   EXPECT_FALSE(fs::exists(file("c.h5")));
 }
 
+// A small sheared run that may stop at 5% errors long before its maximum of 10^5 collisions per
+// particle (the target-error tests add their options and --out).
+constexpr const char* kTargetRun = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
+                                   "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";
+
 TEST_F(Cli, TargetErrorStopsEarlyAndSaysSo) {
-  const Result r = sh("run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 --target-error 0.05 "
-                      "--block-collisions-per-particle 5 --quiet --out " + file("t.h5"));
+  const Result r = sh(std::string(kTargetRun) + "--out " + file("t.h5"));
   ASSERT_EQ(r.code, 0) << r.out;
   edmd::io::H5Reader rd(file("t.h5"));
   EXPECT_EQ(rd.attr_string("/diagnostics", "production_stopped_on"), "target_error");
@@ -159,16 +163,14 @@ TEST_F(Cli, ProductionDriftMakesARunNonStationary) {
 }
 
 TEST_F(Cli, TargetErrorRespectsTheMinimumLength) {
-  const std::string common = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
-                             "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";
-  const Result r = sh(common + "--min-collisions-per-particle 600 --out " + file("m.h5"));
+  const Result r = sh(std::string(kTargetRun) + "--min-collisions-per-particle 600 --out " + file("m.h5"));
   ASSERT_EQ(r.code, 0) << r.out;
   edmd::io::H5Reader rd(file("m.h5"));
   EXPECT_EQ(rd.attr_string("/diagnostics", "production_stopped_on"), "target_error");
   EXPECT_GE(rd.attr_int("/diagnostics/production", "collisions"), 300 * rd.attr_int("/parameters", "N"));
   EXPECT_EQ(rd.attr_double("/parameters", "min_collisions_per_particle"), 600.0);
   // A minimum above the maximum is refused before anything runs.
-  const Result bad = sh(common + "--min-collisions-per-particle 200000 --out " + file("b.h5"));
+  const Result bad = sh(std::string(kTargetRun) + "--min-collisions-per-particle 200000 --out " + file("b.h5"));
   EXPECT_EQ(bad.code, 2) << bad.out;
   EXPECT_NE(bad.out.find("--min-collisions-per-particle"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(file("b.h5")));
@@ -177,9 +179,7 @@ TEST_F(Cli, TargetErrorRespectsTheMinimumLength) {
 TEST_F(Cli, TargetErrorWaitsForTheObserversSummaries) {
   // The observers' summaries are asked for too: with rare g(r) snapshots the contact value is the
   // slowest to converge, and the run goes on until its error is below the target as well.
-  const std::string common = "run --nu 0.3 --e 0.9 --box 6,5,7 --relax 2 --collisions-per-particle 100000 "
-                             "--target-error 0.05 --block-collisions-per-particle 5 --quiet ";
-  const Result r = sh(common + "--observe tcoll,cn,rdf --observer-param rdf.every=5 --out " + file("o.h5"));
+  const Result r = sh(std::string(kTargetRun) + "--observe tcoll,cn,rdf --observer-param rdf.every=5 --out " + file("o.h5"));
   ASSERT_EQ(r.code, 0) << r.out;
   edmd::io::H5Reader rd(file("o.h5"));
   EXPECT_EQ(rd.attr_string("/diagnostics", "production_stopped_on"), "target_error");
@@ -188,7 +188,7 @@ TEST_F(Cli, TargetErrorWaitsForTheObserversSummaries) {
     EXPECT_LE(rd.attr_double(d, "error") / rd.read_scalar(d), 0.05) << name;
   }
   // The same run without observers stops on its own errors, several times earlier.
-  const Result q = sh(common + "--out " + file("q.h5"));
+  const Result q = sh(std::string(kTargetRun) + "--out " + file("q.h5"));
   ASSERT_EQ(q.code, 0) << q.out;
   edmd::io::H5Reader rq(file("q.h5"));
   EXPECT_LT(3 * rq.attr_int("/diagnostics/production", "collisions"), rd.attr_int("/diagnostics/production", "collisions"));

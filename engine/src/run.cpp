@@ -109,7 +109,7 @@ struct Stationarity {
   bool tested = false;
   bool passed = true;
   int extensions = 0;
-  double previous = 0.0, last = 0.0, error = 0.0;  // mean T of the third and last quarter, error of the difference
+  double previous = 0.0, last = 0.0, error = 0.0;  // mean T of the earlier and later quarter, error of the difference
 };
 
 // Mean temperature of quarters of a series of per-block temperatures: quarter `a` against
@@ -155,14 +155,14 @@ Stationarity stationarity(const ScalarsObserver& transient) {
 
 // The production so far (its blocks): first against last quarter, so that a slow drift the
 // relaxation did not outlast is seen (batch-means errors alone do not see it).
+constexpr std::size_t kMinDriftBlocks = 20;
 Stationarity production_drift(const ScalarsObserver& scalars) {
   const auto temps = scalars.sums().per_block([&](const double* s) { return scalars.temperature(s); });
-  return compare_quarters(temps, 0, 3, 20);
+  return compare_quarters(temps, 0, 3, kMinDriftBlocks);
 }
 
 constexpr std::size_t kMinTargetBlocks = 20;
 
-// The largest relative batch-means error among the scalars this run is about.
 // The largest relative error among the observables the run was asked for: the core scalars
 // T, N, omega0 (and S under shear, Gamma if inelastic) and each attached observer's accuracy
 // estimates. An error that cannot be estimated counts as not reached.
@@ -544,9 +544,11 @@ RunOutcome execute_run(const RunParams& p) {
           std::min<std::uint64_t>(total - ctl.done, p.target_error > 0.0 ? per_block : 20 * n + 1000);
       sim->run(StopCondition{.collisions = chunk});
       ctl.done += chunk;
+      // A drifting mean is not yet a result, however small its error.
       const bool stop_on_error = p.target_error > 0.0 && scalars.sums().blocks() >= kMinTargetBlocks &&
-                                 ctl.done >= least && (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error &&
-                                 production_drift(scalars).passed;  // a drifting mean is not yet a result
+                                 ctl.done >= least &&
+                                 (ctl.worst_error = worst_relative_error(scalars, p, extra)) <= p.target_error &&
+                                 production_drift(scalars).passed;
       if (stop_on_error) {
         stopped_on = "target_error";
         break;
@@ -648,7 +650,8 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(dg + "/production_drift", "temperature_first_quarter", drift.previous);
   w.set_attr(dg + "/production_drift", "temperature_last_quarter", drift.last);
   w.set_attr(dg + "/production_drift", "difference_error", drift.error);
-  w.set_attr(dg + "/production_drift", "rule", std::string("|T_last - T_first| <= 3 err + 0.01 T_last over the production's first and last quarters (passes with fewer than 20 blocks)"));
+  w.set_attr(dg + "/production_drift", "rule", fmt::format("|T_last - T_first| <= 3 err + 0.01 T_last over the production's first and last quarters (passes with "
+                         "fewer than {} blocks)", kMinDriftBlocks));
   // 1 only for a relaxation that was tested and passed and a production without drift: a run
   // without relaxation (--relax 0, e.g. a continuation) is not known to be stationary.
   w.write_scalar("/results/stationary", ctl.st.tested && ctl.st.passed && drift.passed ? 1.0 : 0.0);

@@ -84,17 +84,8 @@ void CnObserver::on_collision(const Collision& c) {
     old |= static_cast<std::uint32_t>(now - r.t[s] > mem) << s;
   }
   bool interval = true;  // the pair did not collide within the memory time (or never)
-  if (hit != 0 || (old != 0 && !overflows(lo))) [[likely]] {
-    // The pair's slot, or else the first forgotten or free one (selects, not branches: which
-    // case it is is a coin toss).
-    const auto s = static_cast<std::uint32_t>(__builtin_ctz(hit != 0 ? hit : old));
-    interval = hit == 0 || rel - static_cast<double>(r.t[s]) > memory_;
-    entries_ += r.partner[s] == kEmpty ? 1 : 0;
-    peak_entries_ = std::max(peak_entries_, entries_);
-    r.partner[s] = hi;
-    r.t[s] = now;
-  } else {
-    bool found = false;
+  bool found = false;
+  if (hit == 0 && overflows(lo)) {  // rare: only particles whose line is full
     for (auto& e : overflow_[lo])
       if (e.partner == hi) {
         interval = t - e.t > memory_;
@@ -102,18 +93,22 @@ void CnObserver::on_collision(const Collision& c) {
         found = true;
         break;
       }
-    if (!found) {
-      if (old != 0) {  // a forgotten pair's slot, or a free one
-        const auto s = static_cast<std::uint32_t>(__builtin_ctz(old));
-        if (r.partner[s] == kEmpty) peak_entries_ = std::max(peak_entries_, ++entries_);
-        r.partner[s] = hi;
-        r.t[s] = now;
-      } else {
-        overflow_[lo].push_back({hi, t});
-        has_overflow_[lo / 64] |= std::uint64_t{1} << (lo % 64);
-        peak_entries_ = std::max(peak_entries_, ++entries_);
-      }
+  }
+  if (!found) {
+    if ((hit | old) != 0) [[likely]] {
+      // The pair's slot, or else the first forgotten or free one (selects, not branches: which
+      // case it is is a coin toss).
+      const auto s = static_cast<std::uint32_t>(__builtin_ctz(hit != 0 ? hit : old));
+      interval = hit == 0 || rel - static_cast<double>(r.t[s]) > memory_;
+      entries_ += r.partner[s] == kEmpty ? 1 : 0;
+      r.partner[s] = hi;
+      r.t[s] = now;
+    } else {
+      overflow_[lo].push_back({hi, t});
+      has_overflow_[lo / 64] |= std::uint64_t{1} << (lo % 64);
+      ++entries_;
     }
+    peak_entries_ = std::max(peak_entries_, entries_);
   }
   const bool eligible = t >= t_warm_;
   const double speed = std::abs(c.cn);

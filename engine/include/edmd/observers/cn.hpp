@@ -73,10 +73,11 @@ class CnObserver : public obs::BlockedObserver {
   // inline slots per particle in one cache line (about 5 live pairs per particle at nu = 0.58)
   // and a rarely used overflow list. A collision looks its pair up with compare masks over the
   // whole line (where the pair sits is a coin toss for a branch predictor); an entry older than
-  // the memory time counts as forgotten and its slot is reused; a sweep every memory time
-  // empties the rest, so at most the pairs of the last two memory times are held. Inline times
-  // are floats relative to the last sweep (|t - base| < 2 memory: rounding below 2.4e-7 of the
-  // memory time, which only decides pairs colliding that close to exactly one memory time apart).
+  // the memory time counts as forgotten and its slot is reused; a sweep every quarter memory
+  // time empties the rest, so at most the pairs of the last 1.25 memory times are held. Inline
+  // times are floats relative to the last sweep (|t - base| < 1.25 memory: rounding below 1.5e-7
+  // of the memory time, which only decides pairs colliding that close to exactly one memory time
+  // apart).
   static constexpr std::uint32_t kSlots = 8;
   static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
   struct alignas(64) Slots {

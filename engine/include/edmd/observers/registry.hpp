@@ -55,8 +55,9 @@ class MeasurementObserver : public Observer {
   virtual void write(io::H5Writer& w, const ScalarsObserver& scalars) const = 0;
   // The estimates by which `edmd run --target-error` judges this observer's precision, from the
   // blocks closed so far: its scalar summary (T_coll, the second moment of P_interval, the
-  // contact value of g(r), the resolution of the longitudinal correlations). Empty: the observer has none, and the other observables set the
-  // length. Errors that cannot be estimated yet are NaN (never "reached").
+  // contact value of g(r), the resolution of the longitudinal correlations). Empty: the
+  // observer has none, and the other observables set the length. Errors that cannot be
+  // estimated yet are NaN (never "reached").
   virtual std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const;
   // Checkpoints: every accumulator as exact bytes under keys starting with `prefix`; load_state
   // on an observer made from the same context restores it bit for bit.
