@@ -9,6 +9,7 @@
 #include <string>
 
 #include "edmd/h5md_reader.hpp"
+#include "edmd/theory.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,6 +61,10 @@ TEST_F(Cli, BadInputIsOneLineNonZeroAndWritesNothing) {
       {"run --nu 0.3 --e 0.9 --from " + file("missing.h5") + " " + kSmall, "no such file"},
       {"run --nu 0.3 --e 0.9 --observe bogus " + std::string(kSmall), "--observe"},
       {"run --nu abc --e 0.9 " + std::string(kSmall), "nu"},
+      {"run --nu 0.3 --e 0.9 --temperature hot " + std::string(kSmall), "--temperature"},
+      {"run --nu 0.3 --e 0.9 --temperature -1 " + std::string(kSmall), "--temperature"},
+      {"run --nu 0.3 --e 1 --temperature theory " + std::string(kSmall), "--temperature theory"},
+      {"run --nu 0.3 --e 0.9 --shear-rate 0 --temperature theory " + std::string(kSmall), "--temperature theory"},
   };
   for (const auto& [args, what] : cases) {
     const Result r = sh(args + " --out " + out);
@@ -108,6 +113,27 @@ TEST_F(Cli, RunIsFixedBySeedAndRecordsIt) {
   EXPECT_EQ(ra.attr_string("/h5md/creator", "name"), "edmd");
   // Sigma_xz < 0 under u = gammadot z x.
   EXPECT_LT(ra.read_scalar("/results/pressure_xz"), 0.0);
+}
+
+TEST_F(Cli, TheoryStartIsTheKineticTheorysSteadyTemperature) {
+  const std::string common = "run --nu 0.35 --e 0.9 " + std::string(kSmall);
+  ASSERT_EQ(sh(common + " --temperature theory --out " + file("a.h5")).code, 0);
+  ASSERT_EQ(sh(common + " --out " + file("b.h5")).code, 0);
+  edmd::io::H5Reader ra(file("a.h5")), rb(file("b.h5"));
+  const double t0 = edmd::theory::steady_temperature(0.35, 0.9, edmd::theory::g0_torquato(0.35), 1.0);
+  EXPECT_DOUBLE_EQ(ra.attr_double("/parameters", "initial_temperature"), t0);
+  EXPECT_NE(ra.attr_string("/parameters", "initial_temperature_source").find("theory"), std::string::npos);
+  EXPECT_DOUBLE_EQ(rb.attr_double("/parameters", "initial_temperature"), 100.0);  // the paper's hot start
+  EXPECT_EQ(rb.attr_string("/parameters", "initial_temperature_source"), "default");
+  // The relaxation starts from T0: its first block's mean temperature is of the order of T0 from
+  // the theory start and far above it from the hot one.
+  const auto first = ra.read_doubles("/observables/relaxation/block_temperature/value");
+  const auto hot = rb.read_doubles("/observables/relaxation/block_temperature/value");
+  ASSERT_FALSE(first.empty());
+  ASSERT_FALSE(hot.empty());
+  EXPECT_LT(first.front(), 2.0 * t0);
+  EXPECT_GT(first.front(), 0.5 * t0);
+  EXPECT_GT(hot.front(), 5.0 * t0);
 }
 
 TEST_F(Cli, FromContinuesTheFinalConfiguration) {

@@ -64,6 +64,16 @@ std::vector<double> parse_box(const std::string& text) {
   return v;
 }
 
+double parse_number(const char* option, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw edmd::InputError(fmt::format("{} {}: expected a number or 'theory'", option, text));
+}
+
 int cmd_summary(const std::vector<std::string>& files) {
   for (const auto& f : files) {
     edmd::io::H5Reader r(f);
@@ -108,7 +118,7 @@ int cli_main(int argc, char** argv) {
 
   edmd::RunParams rp;
   std::string box_text = "20,10,40";
-  double temperature = 0.0;
+  std::string temperature;
   auto* run = app.add_subcommand("run", "prepare, relax and measure one state point; write an H5MD file");
   run->add_option("--nu", rp.nu, "packing fraction (pi/6) N sigma^3 / V, in (0, 0.64); N = nearest integer")->required();
   run->add_option("--e", rp.restitution, "normal restitution coefficient, in (0, 1]")->required();
@@ -121,7 +131,9 @@ int cli_main(int argc, char** argv) {
   run->add_option("--out", rp.out, "output file (.h5, H5MD layout); written atomically")->required();
   run->add_option("--from", rp.from, "start from the final configuration of this run file (skips preparation)");
   run->add_option("--temperature", temperature,
-                  "initial peculiar temperature T0 in m sigma^2 gammadot^2 (default 100 sheared, 1 unsheared)");
+                  "initial peculiar temperature T0 in m sigma^2 gammadot^2 (default 100 sheared, as in the paper; 1 unsheared), "
+                  "or 'theory': the kinetic theory's steady temperature of (nu, e) (Garzo-Dufty, Torquato g0; sheared, e < 1), "
+                  "a start that reaches the steady state in far less strain than the hot one");
   run->add_option("--compression-rate", rp.compression_rate,
                   "Lubachevsky-Stillinger growth rate of the diameter, sigma per unit time at T = 1")->capture_default_str();
   run->add_option("--tc-time", rp.tc_time,
@@ -211,7 +223,10 @@ int cli_main(int argc, char** argv) {
     if (*run) {
       const auto b = parse_box(box_text);
       rp.box = {b[0], b[1], b[2]};
-      if (run->count("--temperature")) rp.initial_temperature = temperature;
+      if (temperature == "theory")
+        rp.initial_temperature_from_theory = true;
+      else if (run->count("--temperature"))
+        rp.initial_temperature = parse_number("--temperature", temperature);
       rp.progress = !quiet;
       rp.checkpoint = !no_checkpoint;
       for (const auto& kv : observer_params) {

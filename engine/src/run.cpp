@@ -19,6 +19,7 @@
 #include "edmd/prepare.hpp"
 #include "edmd/random.hpp"
 #include "edmd/simulation.hpp"
+#include "edmd/theory.hpp"
 #include "edmd/version.hpp"
 
 namespace edmd {
@@ -211,6 +212,11 @@ void validate(const RunParams& p) {
     throw InputError(fmt::format("--collisions-per-particle {} must be > 0", p.collisions_per_particle));
   if (p.initial_temperature && !finite_positive(*p.initial_temperature))
     throw InputError(fmt::format("--temperature {} must be > 0", *p.initial_temperature));
+  if (p.initial_temperature_from_theory) {
+    if (p.initial_temperature) throw InputError("--temperature: give a number or 'theory', not both");
+    if (!(p.shear_rate > 0.0 && p.restitution < 1.0))
+      throw InputError("--temperature theory needs a sheared inelastic run (shear rate > 0, e < 1): only those have a steady temperature");
+  }
   if (!finite_positive(p.compression_rate))
     throw InputError(fmt::format("--compression-rate {} must be > 0", p.compression_rate));
   if (!(std::isfinite(p.tc_time) && p.tc_time >= 0.0)) throw InputError(fmt::format("--tc-time {} must be >= 0", p.tc_time));
@@ -258,6 +264,12 @@ void validate(const RunParams& p) {
   }
 }
 
+double initial_temperature(const RunParams& p) {
+  if (p.initial_temperature_from_theory)
+    return theory::steady_temperature(p.nu, p.restitution, theory::g0_torquato(p.nu), p.shear_rate);
+  return p.initial_temperature.value_or(p.sheared() ? 100.0 : 1.0);
+}
+
 std::string run_fingerprint(const RunParams& p) {
   // "option=value;..." with hex floats: exact, so two runs agree here only if identical.
   std::string f = fmt::format(
@@ -266,7 +278,9 @@ std::string run_fingerprint(const RunParams& p) {
       "--batches={};--sample-interval={:a};--target-error={:a};--block-collisions-per-particle={:a};"
       "--min-collisions-per-particle={:a};--observe=",
       git_version(), p.nu, p.restitution, p.box[0], p.box[1], p.box[2], p.shear_rate, p.seed, p.relax,
-      p.collisions_per_particle, p.from, p.initial_temperature ? fmt::format("{:a}", *p.initial_temperature) : "default",
+      p.collisions_per_particle, p.from, p.initial_temperature_from_theory ? std::string("theory")
+      : p.initial_temperature       ? fmt::format("{:a}", *p.initial_temperature)
+                                    : std::string("default"),
       p.compression_rate, p.tc_time, p.batches, p.sample_interval, p.target_error, p.block_collisions_per_particle,
       p.min_collisions_per_particle);
   for (std::size_t k = 0; k < p.observe.size(); ++k) f += (k ? "," : "") + p.observe[k];
@@ -361,7 +375,7 @@ RunOutcome execute_run(const RunParams& p) {
   }
   Rng rng(p.seed);
   const auto t_all = Clock::now();
-  const double T0 = p.initial_temperature.value_or(p.sheared() ? 100.0 : 1.0);
+  const double T0 = initial_temperature(p);
 
   // The run's state beyond the simulation and the observers: everything a checkpoint holds.
   struct Control {
@@ -580,6 +594,11 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(par, "relax", p.relax);
   w.set_attr(par, "collisions_per_particle", p.collisions_per_particle);
   w.set_attr(par, "initial_temperature", T0);
+  w.set_attr(par, "initial_temperature_source",
+             std::string(!p.from.empty()                      ? "unused (--from)"
+                         : p.initial_temperature_from_theory ? "theory: Garzo-Dufty steady temperature, Torquato g0"
+                         : p.initial_temperature             ? "given"
+                                                             : "default"));
   w.set_attr(par, "compression_rate", p.compression_rate);
   w.set_attr(par, "tc_time", p.tc_time);
   w.set_attr(par, "batches", static_cast<std::int64_t>(p.batches));

@@ -23,6 +23,13 @@ defaults:
   batches: 50
   tc_time: 0.0
   observe: [profile]
+  # Start at the kinetic theory's steady temperature, not the paper's T0 = 100: the hot start
+  # first cools almost freely, and the structure that cooling leaves (a z profile of T and u_x)
+  # decays over hundreds of strain units. Measured (20x10x40, relax 100 then 10^4 collisions per
+  # particle): e = 0.70, nu = 0.45 from T0 = 100 gives T = 0.2447 in the first production and
+  # 0.2407 only after ~1000 strain; from the theory's T0 = 0.291 it is 0.2407 right after 100
+  # strain. Same at nu = 0.35, 0.40, 0.50, 0.52 (e = 0.70) and 0.45, 0.50 (e = 0.92).
+  initial_temperature: theory
 
 # Accuracy per figure (issue 6): every production stops when the relative batch-means errors of
 # what its run measures reach target_error (edmd run --target-error: T, N, S, Gamma, omega0 and

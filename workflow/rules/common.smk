@@ -125,6 +125,9 @@ def _expand_runs():
                     "batches": int(s.get("batches", DEFAULTS["batches"])),
                     "observer_params": dict(s.get("observer_params", {})),
                 }
+                t0 = s.get("initial_temperature", DEFAULTS.get("initial_temperature"))
+                if t0 is not None:
+                    p["initial_temperature"] = t0
                 # an ensemble (several independent seeds of the state point): the set's seeds,
                 # else the defaults' unless the set names its own single seed
                 if "seeds" in s:
@@ -260,6 +263,9 @@ def run_args(rid):
     ]
     if p["tc_time"] > 0:
         args.append(f"--tc-time {num(p['tc_time'])}")
+    t0 = p.get("initial_temperature")
+    if t0 is not None:
+        args.append(f"--temperature {t0 if t0 == 'theory' else num(t0)}")
     if p.get("target_error") is not None:
         args.append(f"--target-error {num(p['target_error'])}")
         if p.get("min_collisions_per_particle") is not None:

@@ -24,6 +24,8 @@ struct RunParams {
   std::string out;                        // output .h5
   std::string from;                       // start from this run's final configuration (optional)
   std::optional<double> initial_temperature;  // default 100 (sheared) or 1 (unsheared)
+  bool initial_temperature_from_theory = false;  // T0 = the kinetic theory's steady temperature (sheared, e < 1);
+                                                 // excludes initial_temperature
   double compression_rate = 0.02;         // Lubachevsky–Stillinger growth of the diameter per unit time at T = 1
   double tc_time = 0.0;                   // TC model threshold (0 = off)
   std::uint64_t batches = 50;             // production blocks for batch means
@@ -50,6 +52,13 @@ struct RunParams {
 };
 
 void validate(const RunParams& p);  // throws InputError naming the option
+
+// The initial temperature T0 of a prepared run: the given one, the default, or with
+// initial_temperature_from_theory the Garzó–Dufty steady temperature of (nu, e) with the Torquato
+// g0 (theory.hpp). Why a start near the steady state: the paper's hot start (T0 = 100) first
+// cools almost freely, and the structure it leaves decays over hundreds of strain units
+// (e = 0.70, nu = 0.45: T 2.5% high after 100 strain, steady only after ~1000; README).
+double initial_temperature(const RunParams& p);
 
 // A run stopped by SIGINT/SIGTERM: nothing was written under the output name; a checkpoint
 // was written if checkpoints are on.
