@@ -561,3 +561,19 @@ def run_resources(rid):
         "mem_mb": int(300 + 0.002 * n),
         "cpus_per_task": 1,
     }
+
+
+def _first_runs():
+    """Runs that start first: those whose estimated cost (run_resources) is at least three times
+    the median run's. Longest jobs first is the classic rule for the makespan of independent jobs;
+    without it the 40^3 run of Fig. 7, a third of the full workflow's CPU time, started only after
+    most of the sweep and set the wall time alone (measured: 13 min in, 11.7 min long, of 24.9)."""
+    cost = {rid: run_resources(rid)["runtime"] for rid in RUNS}
+    if not cost:
+        return []
+    median = sorted(cost.values())[len(cost) // 2]
+    return sorted(rid for rid, c in cost.items() if c >= 3 * median)
+
+
+FIRST_RUNS = _first_runs()
+

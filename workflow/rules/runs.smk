@@ -27,6 +27,17 @@ rule run:
         "{input.engine} run {params.args} --out {output.h5} 2>> {log}"
 
 
+# The longest runs (FIRST_RUNS, common.smk) are the same rule with a higher priority: the
+# scheduler starts them before the others.
+use rule run as run_first with:
+    wildcard_constraints:
+        run="|".join(re.escape(r) for r in FIRST_RUNS) or "(?!)",
+    priority: 10
+
+
+ruleorder: run_first > run
+
+
 rule summary:
     input:
         engine=ENGINE,

@@ -1,4 +1,4 @@
-# snakemake --profile workflow/profiles/slurm : the simulations (rule run) through sbatch
+# snakemake --profile workflow/profiles/slurm : the simulations (rules run, run_first) through sbatch
 # (Snakemake 7.21 --slurm); every other rule is a localrule (seconds each: summaries, tables,
 # plots, checks, report) and runs where Snakemake runs.
 # Site settings to adapt: slurm_account and slurm_partition (here those of the single-node test
