@@ -567,7 +567,7 @@ def _first_runs():
     """Runs that start first: those whose estimated cost (run_resources) is at least three times
     the median run's. Longest jobs first is the classic rule for the makespan of independent jobs;
     without it the 40^3 run of Fig. 7, a third of the full workflow's CPU time, started only after
-    most of the sweep and set the wall time alone (measured: 13 min in, 11.7 min long, of 24.9)."""
+    most of the sweep and set the wall time alone (measured: it started 13 min into a 24.9 min run and took 10.9)."""
     cost = {rid: run_resources(rid)["runtime"] for rid in RUNS}
     if not cost:
         return []
