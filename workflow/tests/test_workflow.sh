@@ -96,8 +96,9 @@ for c in workflow/config/full.yaml "$CFG" "$T/ens_lint.yaml"; do
 done
 ok "snakemake --lint is clean"
 # the full configuration's longest run (the 40^3 box of Fig. 7) is the one scheduled first
-first=$(snakemake --configfile workflow/config/full.yaml --cores 2 -n -F --directory "$PWD" 2>&1 |
-        awk '/^rule run_first:/{f=1} f&&/output:/{print $2; exit}')
+# (awk reads to the end: an early exit would kill snakemake with SIGPIPE under pipefail)
+first=$(snakemake --configfile workflow/config/full.yaml --cores 2 -n -F 2>&1 |
+        awk '/^rule run_first:/{f=1} f&&/output:/{print $2; f=0}')
 [ "$first" = "results/full/runs/L40x40x40_e0.92_nu0.550_s1.h5" ] || fail "run_first picks '$first', not the 40^3 run"
 ok "the longest run is scheduled first (rule run_first)"
 
