@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -47,31 +48,28 @@ void start_read_watchdog() {
   if (secs > 0) ::alarm(secs);
 }
 
-std::vector<double> parse_box(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw edmd::InputError(fmt::format("--box {}: expected three numbers LX,LY,LZ", text));
-    }
-  }
-  if (v.size() != 3) throw edmd::InputError(fmt::format("--box {}: expected three numbers LX,LY,LZ", text));
-  return v;
-}
-
-double parse_number(const char* option, const std::string& text) {
+// The whole of text as a number (std::stod alone accepts "1.5abc"); nullopt otherwise.
+std::optional<double> parse_number(const std::string& text) {
   try {
     std::size_t used = 0;
     const double v = std::stod(text, &used);
     if (used == text.size()) return v;
   } catch (const std::exception&) {
   }
-  throw edmd::InputError(fmt::format("{} {}: expected a number or 'theory'", option, text));
+  return std::nullopt;
+}
+
+std::vector<double> parse_box(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto x = parse_number(item);
+    if (!x) throw edmd::InputError(fmt::format("--box {}: expected three numbers LX,LY,LZ", text));
+    v.push_back(*x);
+  }
+  if (v.size() != 3) throw edmd::InputError(fmt::format("--box {}: expected three numbers LX,LY,LZ", text));
+  return v;
 }
 
 int cmd_summary(const std::vector<std::string>& files) {
@@ -225,22 +223,18 @@ int cli_main(int argc, char** argv) {
       rp.box = {b[0], b[1], b[2]};
       if (temperature == "theory")
         rp.initial_temperature_from_theory = true;
-      else if (run->count("--temperature"))
-        rp.initial_temperature = parse_number("--temperature", temperature);
+      else if (run->count("--temperature")) {
+        rp.initial_temperature = parse_number(temperature);
+        if (!rp.initial_temperature)
+          throw edmd::InputError(fmt::format("--temperature {}: expected a number or 'theory'", temperature));
+      }
       rp.progress = !quiet;
       rp.checkpoint = !no_checkpoint;
       for (const auto& kv : observer_params) {
         const auto eq = kv.find('=');
-        double v = 0.0;
-        try {
-          std::size_t used = 0;
-          if (eq == std::string::npos) throw std::invalid_argument(kv);
-          v = std::stod(kv.substr(eq + 1), &used);
-          if (used != kv.size() - eq - 1) throw std::invalid_argument(kv);
-        } catch (const std::exception&) {
-          throw edmd::InputError(fmt::format("--observer-param {}: expected KEY=NUMBER", kv));
-        }
-        rp.observer_options[kv.substr(0, eq)] = v;
+        const auto v = eq == std::string::npos ? std::nullopt : parse_number(kv.substr(eq + 1));
+        if (!v) throw edmd::InputError(fmt::format("--observer-param {}: expected KEY=NUMBER", kv));
+        rp.observer_options[kv.substr(0, eq)] = *v;
       }
       {
         std::stringstream ss(observe_text);

@@ -17,12 +17,8 @@ defaults:
   batches: 20
   tc_time: 0.0
   observe: [profile]
-  # Start at the kinetic theory's steady temperature, not the paper's T0 = 100: the hot start
-  # first cools almost freely, and the structure that cooling leaves (a z profile of T and u_x)
-  # decays over hundreds of strain units. Measured (20x10x40, relax 100 then 10^4 collisions per
-  # particle): e = 0.70, nu = 0.45 from T0 = 100 gives T = 0.2447 in the first production and
-  # 0.2407 only after ~1000 strain; from the theory's T0 = 0.291 it is 0.2407 right after 100
-  # strain. Same at nu = 0.35, 0.40, 0.50, 0.52 (e = 0.70) and 0.45, 0.50 (e = 0.92).
+  # Start at the kinetic theory's steady temperature, not the paper's hot T0 = 100, whose
+  # structure decays over hundreds of strain units (measurements: the comment in full.yaml).
   initial_temperature: theory
 
 run_sets:
