@@ -10,24 +10,25 @@ namespace edmd {
 
 void EventCalendar::resize(std::uint32_t nslots) {
   n_ = nslots;
-  assign_huge(time_, n_, kNever);
+  assign_huge(time_, 2 * static_cast<std::size_t>(n_), kNever);
   assign_huge(win_, n_ > 1 ? n_ : 1, 0u);
   rebuild();
 }
 
 void EventCalendar::shift(double t0) noexcept {
-  for (std::uint32_t s = 0; s < n_; ++s) time_[s] -= t0;
+  for (std::size_t node = 1; node < time_.size(); ++node) time_[node] -= t0;
 }
 
 void EventCalendar::rebuild() noexcept {
   for (std::uint32_t node = n_ - 1; node >= 1 && n_ > 1; --node) {
-    const std::uint32_t a = winner(2 * node), b = winner(2 * node + 1);
-    win_[node] = time_[b] < time_[a] ? b : a;
+    const bool right = time_[2 * node + 1] < time_[2 * node];
+    win_[node] = winner(2 * node + right);
+    time_[node] = time_[2 * node + right];
   }
 }
 
 void EventCalendar::save(ckpt::Writer& w, const std::string& prefix) const {
-  w.put(prefix + "time", time_);
+  w.put(prefix + "time", std::vector<double>(time_.begin() + n_, time_.end()));
   w.put(prefix + "winner", win_);
 }
 
@@ -37,8 +38,13 @@ void EventCalendar::load(const ckpt::Reader& r, const std::string& prefix, std::
   if (t.size() != nslots || win.size() != (nslots > 1 ? nslots : 1))
     throw IoError(r.source() + ": checkpoint event calendar does not fit this system");
   resize(nslots);
-  std::copy(t.begin(), t.end(), time_.begin());
+  std::copy(t.begin(), t.end(), time_.begin() + n_);
   std::copy(win.begin(), win.end(), win_.begin());
+  // The internal nodes' times follow from the saved winners (older checkpoints do not hold them).
+  for (std::uint32_t node = 1; node < n_; ++node) {
+    if (win_[node] >= n_) throw IoError(r.source() + ": checkpoint event calendar is corrupt");
+    time_[node] = time_[static_cast<std::size_t>(n_) + win_[node]];
+  }
 }
 
 }  // namespace edmd

@@ -449,6 +449,7 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
 
 void Simulation::rebuild_list(std::uint32_t i) {
   ++counts_.list_rebuilds;
+  calendar_.prefetch(i);
   if (now_ >= expiry(i)) ++counts_.list_expiries;
   Particle& a = p_[i];
   advance(a);
@@ -528,6 +529,8 @@ void Simulation::process_pair(std::uint32_t i) {
   const std::uint32_t j = q.partner;
   nl_.prefetch_head(i);
   nl_.prefetch_head(j);
+  calendar_.prefetch(i);
+  calendar_.prefetch(j);
   Particle& a = p_[i];
   Particle& b = p_[j];
   advance(a);

@@ -1,12 +1,15 @@
 #pragma once
 // Isobe-style event calendar: one pending event per particle (its earliest prediction) plus one
 // slot for system events, held in a complete binary tournament tree over the slot times.
-// Heap layout without padding: internal nodes 1 .. n-1 hold the slot of the earliest time below
-// them, the leaf of slot s is node n + s (every internal node has two children for any n).
-// An update walks from the leaf to the root comparing the carried winner with the sibling's
-// winner only: the sibling loads do not depend on each other, so the walk is a short chain of
-// compares rather than a chain of dependent loads, and it stops as soon as a node's winner is
-// unchanged. The earliest event is read in O(1). Ties go to the left subtree (deterministic).
+// Heap layout without padding: internal nodes 1 .. n-1, the leaf of slot s is node n + s (every
+// internal node has two children for any n). Each internal node keeps both the slot of the
+// earliest time below it and that time: an update walks from the leaf to the root comparing the
+// carried winner with the sibling's time, and the sibling's time sits at an address known from
+// the leaf alone. Reading it through the sibling's winner slot instead (time[win[sib]]) would make
+// every level a load that depends on another load at a random place of the time array: at
+// N ~ 1e6 that chain of cache misses was 40% of the prediction cost. The walk stops as soon as a
+// node's winner is unchanged. The earliest event is read in O(1). Ties go to the carried winner
+// on the way up and to the left subtree in rebuild() (deterministic either way).
 // Stale predictions are not removed eagerly: the engine recognises them when they reach the top
 // (the partner's collision counter changed) and re-predicts.
 #include <cstdint>
@@ -34,15 +37,15 @@ class EventCalendar {
     const std::uint32_t n = n_;
     double* const time = time_.data();
     std::uint32_t* const win = win_.data();
-    time[slot] = t;
-    if (n < 2) return;
     std::uint32_t node = slot + n;
+    time[node] = t;
+    if (n < 2) return;
     std::uint32_t w = slot;
     double tw = t;
     do {
       const std::uint32_t sib = node ^ 1u;
+      const double ts = time[sib];
       const std::uint32_t ws = sib >= n ? sib - n : win[sib];
-      const double ts = time[ws];
       // Branch-free: which side wins is a coin toss for the branch predictor. Ties keep the
       // carried winner (any minimum is a valid winner; the choice is deterministic).
       const auto take = static_cast<std::uint32_t>(-static_cast<std::int32_t>(ts < tw));
@@ -51,11 +54,25 @@ class EventCalendar {
       node >>= 1;
       if (win[node] == w && w != slot) return;  // nothing above can change
       win[node] = w;
+      time[node] = tw;
     } while (node > 1);
   }
+  // Start loading the nodes the next update of `slot` walks first (large N: the leaf and its
+  // lowest ancestors are cache misses; the upper levels stay cached). A hint only.
+  void prefetch(std::uint32_t slot) const noexcept {
+    std::uint32_t node = slot + n_;
+    const double* time = time_.data();
+    const std::uint32_t* win = win_.data();
+    __builtin_prefetch(time + node, 1);
+    for (int level = 0; level < 4; ++level) {
+      node >>= 1;
+      __builtin_prefetch(time + node, 1);
+      __builtin_prefetch(win + node, 1);
+    }
+  }
   std::uint32_t top() const noexcept { return n_ < 2 ? 0u : win_[1]; }
-  double top_time() const noexcept { return time_[top()]; }
-  double time(std::uint32_t slot) const noexcept { return time_[slot]; }
+  double top_time() const noexcept { return n_ < 2 ? time_[n_] : time_[1]; }
+  double time(std::uint32_t slot) const noexcept { return time_[n_ + slot]; }
 
   // Subtract t0 from every time (re-basing the clock keeps the order).
   void shift(double t0) noexcept;
@@ -72,7 +89,8 @@ class EventCalendar {
   std::uint32_t winner(std::uint32_t node) const noexcept { return node >= n_ ? node - n_ : win_[node]; }
 
   std::uint32_t n_ = 0;
-  std::vector<double> time_;        // slot times
+  std::vector<double> time_;        // time_[node]: the winner's time of internal node (1 .. n-1),
+                                    // the slot time of leaf n + s; time_[0] unused
   std::vector<std::uint32_t> win_;  // win_[node] = slot of the earliest time below internal node (1 .. n-1)
 };
 
