@@ -126,6 +126,8 @@ Measure once(const Case& k, double cpp, std::uint64_t seed) {
   const double cpu = cpu_seconds() - t0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   m.c = sim.counts() - c0;
+  sim.clear_observers();
+  m.bytes = std::max(m.bytes, sim.memory_bytes());  // lists may have grown during the production
   m.cpu_rate = static_cast<double>(m.c.collisions) / cpu;
   m.wall_rate = static_cast<double>(m.c.collisions) / wall;
   m.list = mean_list(sim);
@@ -146,7 +148,7 @@ void workload(int repeat, double cpp, const std::string& only) {
              cpp, repeat, load_average());
   fmt::print("| case | N | M coll/s (CPU) | M coll/s (wall) | ns/coll (CPU) | stale/coll | rebuilds/coll | "
              "of which expiries | frame shifts/coll | boundary/coll | candidates/rebuild | mean list | "
-             "engine bytes/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+             "engine bytes/particle (largest of the seeds) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& k : cases) {
     if (!only.empty() && std::string(k.name).find(only) == std::string::npos) continue;
     std::vector<Measure> m;
@@ -156,6 +158,8 @@ void workload(int repeat, double cpp, const std::string& only) {
     std::vector<double> walls;
     for (const auto& x : m) walls.push_back(x.wall_rate);
     std::sort(walls.begin(), walls.end());
+    double bytes_max = 0;  // the budget is a bound: the worst seed counts
+    for (const auto& x : m) bytes_max = std::max(bytes_max, static_cast<double>(x.bytes) / static_cast<double>(x.n));
     const double nc = static_cast<double>(md.c.collisions);
     const auto per = [&](std::uint64_t v) { return static_cast<double>(v) / nc; };
     fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.0f} | {:.3f} | {:.3f} | {:.3f} | {:.5f} | {:.4f} | {:.1f} | {:.1f} | "
@@ -164,7 +168,7 @@ void workload(int repeat, double cpp, const std::string& only) {
                per(md.c.list_rebuilds), per(md.c.list_expiries), per(md.c.window_shifts), per(md.c.boundary_crossings),
                md.c.list_rebuilds ? static_cast<double>(md.c.list_candidates) / static_cast<double>(md.c.list_rebuilds)
                                   : 0.0,
-               md.list, static_cast<double>(md.bytes) / static_cast<double>(md.n));
+               md.list, bytes_max);
     std::fflush(stdout);
   }
   fmt::print("\nLoad average at end: {}; peak resident memory of this process: {:.0f} MB\n\n", load_average(),

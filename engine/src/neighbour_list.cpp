@@ -14,7 +14,7 @@ void NeighbourTable::layout(const std::vector<std::uint32_t>& expect) {
   std::size_t words = 0;
   for (std::uint32_t e : expect) words += room(e) + 1;
   std::vector<std::uint32_t>().swap(pool_);
-  pool_.reserve(words + words / 16 + kPad);
+  pool_.reserve(words + words / kSlack + kPad);
   advise_huge_pages(pool_);
   pool_.assign(kPad, 0u);
   free_.clear();
@@ -32,10 +32,10 @@ std::uint32_t NeighbourTable::allocate(std::uint32_t cap) {
   } else {
     // The pool ends in kPad words of padding (remove() reads 16 entries past a block start).
     at = static_cast<std::uint32_t>(pool_.size() - kPad);
-    // Grow by a sixteenth, not the vector's doubling: memory follows the lists.
+    // Grow by 1/kSlack, not the vector's doubling: memory follows the lists.
     if (pool_.size() + cap + 1 > pool_.capacity()) {
       std::vector<std::uint32_t> grown;
-      grown.reserve(pool_.size() + cap + 1 + pool_.size() / 16);
+      grown.reserve(pool_.size() + cap + 1 + pool_.size() / kSlack);
       advise_huge_pages(grown);
       grown.assign(pool_.begin(), pool_.end());
       pool_.swap(grown);
@@ -195,7 +195,7 @@ void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std:
   for (std::size_t i = 0; ok && i < head.size(); ++i) ok = head[i] < pool.size() - kPad;
   for (std::size_t i = 0; ok && i < flat.size(); ++i) ok = flat[i] < pool.size() - kPad;
   if (!ok) throw IoError(r.source() + ": checkpoint neighbour lists do not fit this system");
-  pool_.reserve(pool.size() + pool.size() / 16);
+  pool_.reserve(pool.size() + pool.size() / kSlack);
   advise_huge_pages(pool_);
   pool_.assign(pool.begin(), pool.end());
   head_.assign(head.begin(), head.end());

@@ -48,6 +48,7 @@ Simulation::Simulation(const Box& box, std::vector<Particle> particles, const Dy
   calendar_.resize(static_cast<std::uint32_t>(p_.size() + 1));
   assign_huge(pred_, p_.size(), Prediction{});
   assign_huge(centre_, p_.size(), Centre{});
+  tag_.assign(p_.size(), 0);
   if (params_.tc_time > 0.0) last_collision_.assign(p_.size(), -kNever);
   configure_lists();
   reinitialise();
@@ -118,7 +119,7 @@ void Simulation::configure_lists() {
 Simulation::MemoryBreakdown Simulation::memory_breakdown() const noexcept {
   return {p_.capacity() * sizeof(Particle),
           pred_.capacity() * sizeof(Prediction),
-          centre_.capacity() * sizeof(Centre),
+          centre_.capacity() * sizeof(Centre) + tag_.capacity(),
           nl_.memory_bytes(),
           grid_.memory_bytes(),
           calendar_.memory_bytes(),
@@ -213,11 +214,12 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   // belongs to the next frame).
   const std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
   p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
+  tag_[i] = static_cast<std::uint8_t>(tag);
 }
 
 double Simulation::expiry(std::uint32_t i) const noexcept {
   if (frame_lives_ == 0) return kNever;
-  const auto tag = static_cast<std::uint8_t>(p_[i].cell >> 24);
+  const std::uint8_t tag = tag_[i];
   // The 8-bit difference read as signed on purpose (frame tags wrap): -1 .. frame_lives_.
   const int age = static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index_ - tag));  // NOLINT(bugprone-signed-char-misuse)
   return frame_time_ + static_cast<double>(static_cast<int>(frame_lives_) - age) * frame_period_;
@@ -253,8 +255,6 @@ std::uint32_t Simulation::collect_neighbours(std::uint32_t i) {
   std::uint32_t* buf = scratch_.data();
   const Centre* cpre = centre_.data();
   for (std::size_t k = 0; k < nc; ++k) __builtin_prefetch(cpre + buf[k]);
-  if (sheared)  // the lists' frame tags, for their expiry
-    for (std::size_t k = 0; k < nc; ++k) __builtin_prefetch(&p_[buf[k]].cell);
   if (grid_.small()) {
     std::sort(buf, buf + nc);
     nc = static_cast<std::size_t>(std::unique(buf, buf + nc) - buf);
@@ -691,6 +691,7 @@ std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader&
     return v;
   };
   std::copy(particles.begin(), particles.end(), s.p_.begin());
+  for (std::size_t i = 0; i < n; ++i) s.tag_[i] = static_cast<std::uint8_t>(s.p_[i].cell >> 24);
   const auto pred = fit(r.get<Prediction>(prefix + "predictions"), n, "predictions");
   std::copy(pred.begin(), pred.end(), s.pred_.begin());
   const auto centres = fit(r.get<Centre>(prefix + "centres"), n, "list centres");

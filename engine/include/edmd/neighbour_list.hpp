@@ -122,9 +122,9 @@ class NeighbourTable {
   // Empty the list of i, in a block with room for at least `expect` neighbours.
   void clear(std::uint32_t i, std::uint32_t expect = 0);
   std::uint32_t capacity(std::uint32_t i) const noexcept { return pool_[head_[i]] >> 16; }
-  // Free blocks exceed a sixteenth of the pool: call compact() at a point where no block pointer
-  // is held.
-  bool fragmented() const noexcept { return pool_.size() - kPad - live_ > pool_.size() / 16 + 64; }
+  // Free blocks exceed 1/kSlack of the pool: call compact() at a point where no block pointer is
+  // held.
+  bool fragmented() const noexcept { return pool_.size() - kPad - live_ > pool_.size() / kSlack + 64; }
   // Lay the lists out afresh (contents and order kept), each with two spare entries.
   void compact();
   std::uint32_t max_capacity() const noexcept;
@@ -147,6 +147,11 @@ class NeighbourTable {
   // Blocks grow in steps of kStep words; a fresh list gets one spare entry.
   static constexpr std::uint32_t kStep = 2;
   static constexpr std::size_t kPad = 17;
+  // Slack allowed in the pool (free blocks; room reserved when it grows) as a fraction 1/kSlack:
+  // the lists are ~40% of the engine's memory, and 1/16 each let them take ~6 bytes per particle
+  // more than they hold (the budget is 200 bytes per particle); compactions at 1/32 cost O(pool)
+  // about twice as often, still a negligible fraction of the run.
+  static constexpr std::size_t kSlack = 32;
   static std::uint32_t room(std::uint32_t expect) noexcept {
     return ((expect + 2 + kStep - 1) / kStep) * kStep - 1;
   }

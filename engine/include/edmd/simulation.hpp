@@ -221,6 +221,10 @@ class Simulation {
   std::vector<Particle> p_;
   std::vector<Prediction> pred_;
   std::vector<Centre> centre_;
+  // The lists' frame tags again (the high byte of Particle::cell, which checkpoints keep): a
+  // sheared rebuild needs the expiry of each of its ~80 candidates, and one byte per particle in a
+  // few kB stays in L1 where the candidate's particle record is one more cache line each.
+  std::vector<std::uint8_t> tag_;
   NeighbourTable nl_;
   CentreGrid grid_;
   mutable CellList cells_;              // cells() only
