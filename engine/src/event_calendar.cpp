@@ -3,12 +3,15 @@
 #include <algorithm>
 
 #include "edmd/checkpoint.hpp"
+#include "edmd/error.hpp"
 #include "edmd/memory_hint.hpp"
 #include "edmd/particle.hpp"
 
 namespace edmd {
 
 void EventCalendar::resize(std::uint32_t nslots) {
+  // Node numbers run to 2 n - 1 in 32 bits.
+  if (nslots > (1u << 31)) throw InputError("event calendar: more than 2^31 slots");
   n_ = nslots;
   assign_huge(time_, 2 * static_cast<std::size_t>(n_), kNever);
   assign_huge(win_, n_ > 1 ? n_ : 1, 0u);
@@ -21,9 +24,10 @@ void EventCalendar::shift(double t0) noexcept {
 
 void EventCalendar::rebuild() noexcept {
   for (std::uint32_t node = n_ - 1; node >= 1 && n_ > 1; --node) {
-    const bool right = time_[2 * node + 1] < time_[2 * node];
-    win_[node] = winner(2 * node + right);
-    time_[node] = time_[2 * node + right];
+    const std::uint32_t left = 2 * node;  // < 2 n_: fits (n_ <= 2^31, see resize)
+    const std::uint32_t child = left + (time_[left + 1] < time_[left] ? 1u : 0u);
+    win_[node] = winner(child);
+    time_[node] = time_[child];
   }
 }
 
