@@ -126,7 +126,6 @@ Measure once(const Case& k, double cpp, std::uint64_t seed) {
   const double cpu = cpu_seconds() - t0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   m.c = sim.counts() - c0;
-  sim.clear_observers();
   m.bytes = std::max(m.bytes, sim.memory_bytes());  // lists may have grown during the production
   m.cpu_rate = static_cast<double>(m.c.collisions) / cpu;
   m.wall_rate = static_cast<double>(m.c.collisions) / wall;
