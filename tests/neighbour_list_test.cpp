@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "edmd/list_kernel.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/pair_kernel.hpp"
 #include "edmd/random.hpp"
@@ -178,6 +179,110 @@ TEST(PairKernel, SameBitsAsThePairRule) {
     if (want < kNever) ASSERT_EQ(at, want_at);
   }
 }
+
+// The rebuild's range test (list_kernel.hpp): the SSE2 filter gives the scalar test's hits in
+// the same order (the engine's trajectory rests on it), and both agree with a direct evaluation
+// over all images and the whole validity window, away from the range's edge.
+void check_list_filter(bool sheared) {
+  Rng rng(sheared ? 31 : 32);
+  const Box box{{20.0, 10.0, 40.0}, sheared ? 1.0 : 0.0};
+  const double lx = box.L[0], ly = box.L[1], lz = box.L[2], range = 1.6, range2 = range * range;
+  std::size_t hits = 0, edge = 0, crossings = 0;
+  for (int t = 0; t < 3000; ++t) {
+    const double now = 2.0 * rng.uniform(), d0 = sheared ? 20.0 * rng.uniform() : 0.0;
+    const double rate = box.shear_rate, delta = d0 + rate * lz * now;  // unwrapped offset now
+    ListFrame f{0, 0, 0, lx, ly, lz, 1.0 / lx, 1.0 / ly, 1.0 / lz, range2};
+    if (sheared) {
+      f.rate = rate;
+      f.d0 = d0;
+      f.now = now;
+      f.frame_period = 0.175;
+      f.frame_time = now - f.frame_period * rng.uniform();
+      f.frame_lives = 4;
+      f.frame_index = static_cast<std::uint32_t>(rng.uniform() * 1000);
+    }
+    const auto nc = static_cast<std::uint32_t>(1 + rng.uniform() * 90);
+    std::vector<ListCentre> cs(nc + 1);
+    std::vector<std::uint8_t> tags(nc + 1);
+    // Centre 0 is the rebuilt one (also among the candidates: never its own neighbour).
+    auto place = [&](double x, double y, double z, ListCentre& c) {
+      // Into the primary box as the engine keeps centres: z in [-Lz/2, Lz/2) with the
+      // Lees–Edwards shift, y periodic, then xr = x - gammadot z now.
+      while (z >= 0.5 * lz) z -= lz, x -= delta;
+      while (z < -0.5 * lz) z += lz, x += delta;
+      y -= ly * std::floor(y / ly);
+      x -= lx * std::floor(x / lx);
+      c.y = static_cast<float>(y);
+      c.z = static_cast<float>(z);
+      c.xr = x - rate * static_cast<double>(c.z) * now;
+    };
+    const double ax = lx * rng.uniform(), ay = ly * rng.uniform(), az = lz * (rng.uniform() - 0.5);
+    place(ax, ay, az, cs[0]);
+    f.xr = cs[0].xr;
+    f.y = cs[0].y;
+    f.z = cs[0].z;
+    f.self = 0;
+    std::vector<std::uint32_t> cand(nc);
+    for (std::uint32_t k = 1; k <= nc; ++k) {
+      const double r = 3.0 * std::cbrt(rng.uniform());
+      double u[3] = {rng.normal(), rng.normal(), rng.normal()};
+      const double un = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      place(ax + r * u[0] / un, ay + r * u[1] / un, az + r * u[2] / un, cs[k]);
+      tags[k] = static_cast<std::uint8_t>(f.frame_index - static_cast<std::uint32_t>(rng.uniform() * 6) + 1u);
+    }
+    for (std::uint32_t k = 0; k < nc; ++k) cand[k] = static_cast<std::uint32_t>(rng.uniform() * (nc + 1));
+    std::vector<std::uint32_t> got(cand), want(nc);
+    const std::uint32_t n = sheared ? filter_candidates<true>(f, cs.data(), tags.data(), got.data(), nc, got.data())
+                                    : filter_candidates<false>(f, cs.data(), tags.data(), got.data(), nc, got.data());
+    const std::uint32_t m = sheared ? filter_candidates_scalar<true>(f, cs.data(), tags.data(), cand.data(), nc, want.data())
+                                    : filter_candidates_scalar<false>(f, cs.data(), tags.data(), cand.data(), nc, want.data());
+    ASSERT_EQ(n, m);
+    for (std::uint32_t k = 0; k < n; ++k) ASSERT_EQ(got[k], want[k]) << "hit " << k;
+    hits += n;
+    // Direct: the closest approach over every image and the window [now, expiry of j].
+    std::set<std::uint32_t> kept(want.begin(), want.begin() + m);
+    for (std::uint32_t k = 0; k < nc; ++k) {
+      const std::uint32_t j = cand[k];
+      if (j == 0) {
+        EXPECT_FALSE(kept.count(0));
+        continue;
+      }
+      const ListCentre& b = cs[j];
+      const double age = static_cast<std::int8_t>(static_cast<std::uint8_t>(f.frame_index - tags[j]));
+      const double t1 = sheared ? f.frame_time + (f.frame_lives - age) * f.frame_period : now;
+      double best = 1e300;
+      bool best_crosses = false;
+      for (int mz = -1; mz <= 1; ++mz)
+        for (int my = -1; my <= 1; ++my)
+          for (int mx = -7; mx <= 7; ++mx) {  // |delta| < 100 here
+            const double dz = static_cast<double>(cs[0].z) - (static_cast<double>(b.z) + mz * lz);
+            const double dy = static_cast<double>(cs[0].y) - (static_cast<double>(b.y) + my * ly);
+            // Lab x of j's image at time s: xr_j + mz d0 + gammadot (z_j + mz Lz) s + mx Lx.
+            const double x0 = cs[0].xr - (b.xr + mz * d0 + mx * lx);
+            const double xa = x0 + rate * dz * now, xb = x0 + rate * dz * t1;
+            const double closest = xa * xb <= 0.0 ? 0.0 : std::min(std::abs(xa), std::abs(xb));
+            const double d2 = closest * closest + dy * dy + dz * dz;
+            if (d2 < best) {
+              best = d2;
+              best_crosses = xa * xb <= 0.0 && xa != xb;
+            }
+          }
+      if (std::abs(best - range2) < 1e-9) {
+        ++edge;
+        continue;
+      }
+      EXPECT_EQ(kept.count(j) == 1, best < range2) << "candidate " << j << " at squared distance " << best;
+      if (best < range2 && best_crosses) ++crossings;  // kept only because dx changes sign
+    }
+  }
+  // The inputs exercise both outcomes (and, sheared, hits whose dx changes sign in the window).
+  EXPECT_GT(hits, 10000u);
+  if (sheared) EXPECT_GT(crossings, 1000u);
+  EXPECT_LT(edge, 10u);
+}
+
+TEST(ListKernel, StillFilterMatchesScalarAndDirectTest) { check_list_filter(false); }
+TEST(ListKernel, ShearedFilterMatchesScalarAndDirectTest) { check_list_filter(true); }
 
 struct Recorder : Observer {
   std::vector<Collision> ev;

@@ -259,51 +259,21 @@ std::uint32_t Simulation::collect_neighbours(std::uint32_t i) {
     std::sort(buf, buf + nc);
     nc = static_cast<std::size_t>(std::unique(buf, buf + nc) - buf);
   }
-  // Phase 2: the exact test, branch free (independent loads of the candidates' centres), and a
-  // branch-free compaction of the hits. A pair is in range when the centres come within the
-  // list range before j's list expires (j's life ends before the new one of i).
-  const Centre& a = centre_[i];
-  const Centre* cs = centre_.data();
+  // Phase 2: the exact test (list_kernel.hpp), hits compacted in place.
   last_candidates_ = static_cast<std::uint32_t>(nc);
-  const std::uint32_t* cand = buf;
-  std::uint32_t* out = buf;  // hits are compacted in place (out never overtakes cand)
-  const double lx = box_.L[0], ly = box_.L[1], lz = box_.L[2];
-  const double ilx = inv_l_[0], ily = inv_l_[1], ilz = inv_l_[2];
-  std::uint32_t n = 0;
-  if (!sheared) {
-    for (std::size_t k = 0; k < nc; ++k) {
-      const std::uint32_t j = cand[k];
-      const Centre& b = cs[j];
-      double dx = a.xr - b.xr, dy = static_cast<double>(a.y) - b.y, dz = static_cast<double>(a.z) - b.z;
-      dx -= lx * round_nearest(dx * ilx);
-      dy -= ly * round_nearest(dy * ily);
-      dz -= lz * round_nearest(dz * ilz);
-      out[n] = j;
-      n += (dx * dx + dy * dy + dz * dz < range2_) & (j != i);
-    }
-      return n;
-  }
-  const double rate = box_.shear_rate, d0 = le_.unwrapped(0.0), now = now_;
-  for (std::size_t k = 0; k < nc; ++k) {
-    const std::uint32_t j = cand[k];
-    const Centre& b = cs[j];
-    double dx = a.xr - b.xr, dy = static_cast<double>(a.y) - b.y, dz = static_cast<double>(a.z) - b.z;
-    const double sz = round_nearest(dz * ilz);
-    dz -= sz * lz;
-    dy -= ly * round_nearest(dy * ily);
-    // Lab separation along x now, and at the end of j's list life.
-    const double u = rate * dz;
-    dx = dx - sz * d0 + u * now;
-    dx -= lx * round_nearest(dx * ilx);
-    const double dx1 = dx + u * (expiry(j) - now);
-    // Closest approach along x over the window: 0 if dx changes sign, else the nearer end.
-    // Branch free (a coin toss): the comparison as a 0/1 factor.
-    const double ax = std::abs(dx), ax1 = std::abs(dx1);
-    const double mx = (ax1 < ax ? ax1 : ax) * static_cast<double>(dx * dx1 > 0.0);
-    out[n] = j;
-    n += (mx * mx + dy * dy + dz * dz < range2_) & (j != i);
-  }
-  return n;
+  const Centre& a = centre_[i];
+  ListFrame f{a.xr, static_cast<double>(a.y), static_cast<double>(a.z), box_.L[0], box_.L[1], box_.L[2],
+              inv_l_[0], inv_l_[1], inv_l_[2], range2_};
+  f.self = i;
+  if (!sheared) return filter_candidates<false>(f, centre_.data(), tag_.data(), buf, nc, buf);
+  f.rate = box_.shear_rate;
+  f.d0 = le_.unwrapped(0.0);
+  f.now = now_;
+  f.frame_time = frame_time_;
+  f.frame_period = frame_period_;
+  f.frame_lives = static_cast<int>(frame_lives_);
+  f.frame_index = frame_index_;
+  return filter_candidates<true>(f, centre_.data(), tag_.data(), buf, nc, buf);
 }
 
 void Simulation::reinitialise() {
@@ -543,6 +513,7 @@ void Simulation::process_pair(std::uint32_t i) {
   // the other; start them all before the collision arithmetic.
   nl_.prefetch_block(i);
   nl_.prefetch_block(j);
+  for (const Observer* o : collision_obs_) o->prefetch(i, j);
   advance(b);
   Collision c;
   c.i = i;
@@ -594,9 +565,12 @@ void Simulation::process_pair(std::uint32_t i) {
     const std::uint32_t* bj = nl_.block(j);
     for (std::uint32_t k = 1, n = bj[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[bj[k]]);
   }
-  for (Observer* o : collision_obs_) o->on_collision(c);
   predict(i);
   predict(j);
+  // After the predictions, not before: an observer's first touch of its own per-pair memory is a
+  // cache miss at large tables, and the predictions give the prefetch above time to land. The
+  // observers see only `c` (a copy), so the order changes nothing they compute.
+  for (Observer* o : collision_obs_) o->on_collision(c);
 }
 
 void Simulation::schedule_system() noexcept {

@@ -2,6 +2,8 @@
 // The observer interface (DynamO's output plugins are the model). An observer is constructed only
 // when a run asks for it; the event loop then calls exactly the hooks it registered for, so an
 // observer that is off costs nothing.
+#include <cstdint>
+
 #include "edmd/collision.hpp"
 
 namespace edmd {
@@ -13,6 +15,9 @@ class Observer {
   virtual ~Observer() = default;
   // After every binary collision (pre-collisional data, momentum transfer, energy loss).
   virtual void on_collision(const Collision& /*c*/) {}
+  // Called when the pair (i, j) is known to collide, a few hundred ns before on_collision (the
+  // engine re-predicts both particles in between): start the cache misses on_collision will take.
+  virtual void prefetch(std::uint32_t /*i*/, std::uint32_t /*j*/) const noexcept {}
   // At every sample time: all particles are synchronised to sim.time().
   virtual void on_sample(const Simulation& /*sim*/) {}
 };

@@ -19,6 +19,7 @@
 #include "edmd/collision.hpp"
 #include "edmd/event_calendar.hpp"
 #include "edmd/lees_edwards.hpp"
+#include "edmd/list_kernel.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/observer.hpp"
 #include "edmd/particle.hpp"
@@ -170,12 +171,7 @@ class Simulation {
     std::uint32_t partner = 0;
     std::uint32_t partner_ncoll = 0;
   };
-  // Shell centre: lab x at relative time s is xr + gammadot z s. Any point near the particle
-  // serves, so y and z are floats (the same values are used everywhere).
-  struct Centre {
-    double xr = 0;
-    float y = 0, z = 0;
-  };
+  using Centre = ListCentre;  // shell centre (list_kernel.hpp)
 
   void advance(Particle& a) const noexcept {
     const double dt = now_ - a.t;

@@ -68,12 +68,7 @@ void CnObserver::add(double c, bool eligible, bool interval, double* row) const 
 void CnObserver::on_collision(const Collision& c) {
   const double t = c.t;
   if (t >= next_sweep_) sweep(t);
-  // The pair is kept by one of its particles chosen by parity (the lower index if i + j is odd,
-  // else the higher): every particle keeps about half of its pairs, whatever its index (keeping
-  // all at the lower index overflows the low indices' slots at nu = 0.40).
-  const std::uint32_t lo0 = std::min(c.i, c.j), hi0 = std::max(c.i, c.j);
-  const bool odd = ((c.i ^ c.j) & 1u) != 0;
-  const std::uint32_t lo = odd ? lo0 : hi0, hi = odd ? hi0 : lo0;  // owner, partner
+  const std::uint32_t lo = owner(c.i, c.j), hi = lo == c.i ? c.j : c.i;  // owner, partner
   Slots& r = slots_[lo];
   const double rel = t - base_;
   const auto now = static_cast<float>(rel), mem = static_cast<float>(memory_);

@@ -18,6 +18,7 @@
 // edges [bins+1], all/{density,density_error,counts}, interval/{...}, each group with attributes
 // collisions, overflow. /results/{cn_interval_temperature, cn_interval_fraction}.
 // Cost: one cache line of recent partners per collision (compare masks, no search loop), no samples.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -39,6 +40,9 @@ class CnObserver : public obs::BlockedObserver {
   explicit CnObserver(const ObserverContext& ctx, const CnParams& p = {});
   bool wants_samples() const override { return false; }
   void on_collision(const Collision& c) override;
+  void prefetch(std::uint32_t i, std::uint32_t j) const noexcept override {
+    __builtin_prefetch(&slots_[owner(i, j)], 1);
+  }
   void finish(double t_end) override;
   void write(io::H5Writer& w, const ScalarsObserver& scalars) const override;
 
@@ -84,6 +88,12 @@ class CnObserver : public obs::BlockedObserver {
     std::uint32_t partner[kSlots];  // kEmpty: free
     float t[kSlots];                // time - base_ (-inf when free: always forgotten)
   };
+  // The pair is kept by one of its particles chosen by parity (the lower index if i + j is odd,
+  // else the higher): every particle keeps about half of its pairs, whatever its index (keeping
+  // all at the lower index overflows the low indices' slots at nu = 0.40).
+  static std::uint32_t owner(std::uint32_t i, std::uint32_t j) noexcept {
+    return ((i ^ j) & 1u) != 0 ? std::min(i, j) : std::max(i, j);
+  }
   void sweep(double t);
   bool overflows(std::size_t i) const noexcept { return ((has_overflow_[i / 64] >> (i % 64)) & 1u) != 0; }
   void add(double c, bool eligible, bool interval, double* row) const;

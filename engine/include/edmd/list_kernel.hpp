@@ -1,0 +1,170 @@
+#pragma once
+// The exact range test of a neighbour-list rebuild: which of the grid's candidate centres come
+// within the list range of the rebuilt particle's centre (see neighbour_list.hpp).
+//
+// A rebuild examines ~80 candidates and keeps ~13; whether a candidate is kept is a coin toss for
+// a branch predictor, and under shear the closest approach along x over the candidate's list life
+// is one more coin toss (does dx change sign?). So the test is branch free and two candidates
+// per SSE2 instruction (the x86-64 baseline); the scalar version performs the same IEEE
+// operations in the same order on each lane and gives the same bits (tests/neighbour_list_test).
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "edmd/neighbour_list.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace edmd {
+
+// Shell centre of a list: lab x at relative time s is xr + gammadot z s. Any point near the
+// particle serves, so y and z are floats (the same values are used everywhere).
+struct ListCentre {
+  double xr = 0;
+  float y = 0, z = 0;  // adjacent: the SSE2 filter loads them as one 8-byte word
+};
+static_assert(sizeof(ListCentre) == 16 && offsetof(ListCentre, z) == offsetof(ListCentre, y) + sizeof(float));
+
+// Everything the test needs about the rebuilt particle's centre, the box and the clocks.
+struct ListFrame {
+  double xr = 0, y = 0, z = 0;    // the rebuilt centre (y, z widened from its floats)
+  double lx = 0, ly = 0, lz = 0, ilx = 0, ily = 0, ilz = 0;
+  double range2 = 0;              // squared list range
+  // Sheared only: gammadot, the unwrapped offset at the clock origin, now, and the frame clock
+  // that fixes each candidate's list expiry from its 8-bit frame tag:
+  // expiry = frame_time + (frame_lives - age) frame_period, age = (int8)(frame_index - tag).
+  double rate = 0, d0 = 0, now = 0, frame_time = 0, frame_period = 0;
+  int frame_lives = 0;
+  std::uint32_t frame_index = 0;
+  std::uint32_t self = 0;         // the rebuilt particle (never its own neighbour)
+};
+
+namespace detail {
+inline int list_age(std::uint32_t frame_index, std::uint8_t tag) noexcept {
+  // The 8-bit difference read as signed on purpose (frame tags wrap): -1 .. frame_lives.
+  return static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index - tag));  // NOLINT(bugprone-signed-char-misuse)
+}
+
+// One candidate, unsheared: the centres' minimum-image distance below the range.
+inline bool in_range_still(const ListFrame& f, const ListCentre& b) noexcept {
+  double dx = f.xr - b.xr, dy = f.y - static_cast<double>(b.y), dz = f.z - static_cast<double>(b.z);
+  dx -= f.lx * round_nearest(dx * f.ilx);
+  dy -= f.ly * round_nearest(dy * f.ily);
+  dz -= f.lz * round_nearest(dz * f.ilz);
+  return dx * dx + dy * dy + dz * dz < f.range2;
+}
+
+// One candidate, sheared: the centres come within range before the candidate's list expires
+// (its life ends before the new one of the rebuilt particle). The lab separation along x moves
+// by gammadot dz per unit time; the closest approach over [now, expiry] is 0 if dx changes
+// sign, else the nearer end.
+inline bool in_range_sheared(const ListFrame& f, const ListCentre& b, std::uint8_t tag) noexcept {
+  double dx = f.xr - b.xr, dy = f.y - static_cast<double>(b.y), dz = f.z - static_cast<double>(b.z);
+  const double sz = round_nearest(dz * f.ilz);
+  dz -= sz * f.lz;
+  dy -= f.ly * round_nearest(dy * f.ily);
+  const double u = f.rate * dz;
+  dx = dx - sz * f.d0 + u * f.now;
+  dx -= f.lx * round_nearest(dx * f.ilx);
+  const double expiry =
+      f.frame_time + static_cast<double>(f.frame_lives - list_age(f.frame_index, tag)) * f.frame_period;
+  const double dx1 = dx + u * (expiry - f.now);
+  const double ax = std::abs(dx), ax1 = std::abs(dx1);
+  const double mx = dx * dx1 > 0.0 ? (ax1 < ax ? ax1 : ax) : 0.0;
+  return mx * mx + dy * dy + dz * dz < f.range2;
+}
+
+template <bool Sheared>
+inline bool in_range(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags, std::uint32_t j) noexcept {
+  if constexpr (Sheared)
+    return in_range_sheared(f, cs[j], tags[j]);
+  else
+    return in_range_still(f, cs[j]);
+}
+}  // namespace detail
+
+// Keeps the candidates cand[0, nc) within range (Sheared: over their list lives; see above),
+// in their order, at out[0, n) and returns n. out may be cand (the kept never overtake the read).
+// `tags` (the candidates' frame tags) is read only when Sheared.
+template <bool Sheared>
+inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
+                                       const std::uint32_t* cand, std::size_t nc, std::uint32_t* out) noexcept {
+  std::uint32_t n = 0;
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d magic = _mm_set1_pd(6755399441055744.0), zero = _mm_setzero_pd();
+  const __m128d absmask = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  const __m128d ax_ = _mm_set1_pd(f.xr), ay_ = _mm_set1_pd(f.y), az_ = _mm_set1_pd(f.z);
+  const __m128d lx = _mm_set1_pd(f.lx), ly = _mm_set1_pd(f.ly), lz = _mm_set1_pd(f.lz);
+  const __m128d ilx = _mm_set1_pd(f.ilx), ily = _mm_set1_pd(f.ily), ilz = _mm_set1_pd(f.ilz);
+  const __m128d r2 = _mm_set1_pd(f.range2);
+  const __m128d rate = _mm_set1_pd(f.rate), d0 = _mm_set1_pd(f.d0), now = _mm_set1_pd(f.now);
+  const __m128d ft = _mm_set1_pd(f.frame_time), fp = _mm_set1_pd(f.frame_period);
+  auto rnd = [&](__m128d v) { return _mm_sub_pd(_mm_add_pd(v, magic), magic); };
+  for (; k + 2 <= nc; k += 2) {
+    const std::uint32_t j0 = cand[k], j1 = cand[k + 1];
+    const ListCentre& b0 = cs[j0];
+    const ListCentre& b1 = cs[j1];
+    // y, z of both: the two float pairs interleaved, widened exactly.
+    double w0, w1;  // one 8-byte load each (memcpy: no aliasing question)
+    std::memcpy(&w0, &b0.y, sizeof w0);
+    std::memcpy(&w1, &b1.y, sizeof w1);
+    const __m128 yz0 = _mm_castpd_ps(_mm_load_sd(&w0));
+    const __m128 yz1 = _mm_castpd_ps(_mm_load_sd(&w1));
+    const __m128 yyzz = _mm_unpacklo_ps(yz0, yz1);  // y0 y1 z0 z1
+    __m128d dx = _mm_sub_pd(ax_, _mm_set_pd(b1.xr, b0.xr));
+    __m128d dy = _mm_sub_pd(ay_, _mm_cvtps_pd(yyzz));
+    __m128d dz = _mm_sub_pd(az_, _mm_cvtps_pd(_mm_movehl_ps(yyzz, yyzz)));
+    __m128d d2;
+    if constexpr (Sheared) {
+      const __m128d sz = rnd(_mm_mul_pd(dz, ilz));
+      dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
+      dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
+      const __m128d u = _mm_mul_pd(rate, dz);
+      dx = _mm_add_pd(_mm_sub_pd(dx, _mm_mul_pd(sz, d0)), _mm_mul_pd(u, now));
+      dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
+      const __m128d lives = _mm_cvtepi32_pd(_mm_set_epi32(0, 0, f.frame_lives - detail::list_age(f.frame_index, tags[j1]),
+                                                          f.frame_lives - detail::list_age(f.frame_index, tags[j0])));
+      const __m128d expiry = _mm_add_pd(ft, _mm_mul_pd(lives, fp));
+      const __m128d dx1 = _mm_add_pd(dx, _mm_mul_pd(u, _mm_sub_pd(expiry, now)));
+      const __m128d ax = _mm_and_pd(dx, absmask), ax1 = _mm_and_pd(dx1, absmask);
+      const __m128d nearer = _mm_cmplt_pd(ax1, ax);
+      const __m128d mx = _mm_and_pd(_mm_cmpgt_pd(_mm_mul_pd(dx, dx1), zero),
+                                    _mm_or_pd(_mm_and_pd(nearer, ax1), _mm_andnot_pd(nearer, ax)));
+      d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(mx, mx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    } else {
+      dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
+      dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
+      dz = _mm_sub_pd(dz, _mm_mul_pd(lz, rnd(_mm_mul_pd(dz, ilz))));
+      d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    }
+    const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, r2)));
+    out[n] = j0;
+    n += (bits & 1u) & static_cast<std::uint32_t>(j0 != f.self);
+    out[n] = j1;
+    n += (bits >> 1) & static_cast<std::uint32_t>(j1 != f.self);
+  }
+#endif
+  for (; k < nc; ++k) {
+    const std::uint32_t j = cand[k];
+    out[n] = j;
+    n += static_cast<std::uint32_t>(detail::in_range<Sheared>(f, cs, tags, j)) & static_cast<std::uint32_t>(j != f.self);
+  }
+  return n;
+}
+
+// The same without SIMD, one candidate at a time (the reference of the tests).
+template <bool Sheared>
+inline std::uint32_t filter_candidates_scalar(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
+                                              const std::uint32_t* cand, std::size_t nc, std::uint32_t* out) noexcept {
+  std::uint32_t n = 0;
+  for (std::size_t k = 0; k < nc; ++k) {
+    const std::uint32_t j = cand[k];
+    if (detail::in_range<Sheared>(f, cs, tags, j) && j != f.self) out[n++] = j;
+  }
+  return n;
+}
+
+}  // namespace edmd
