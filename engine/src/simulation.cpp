@@ -425,11 +425,11 @@ void Simulation::rebuild_list(std::uint32_t i) {
   advance(a);
   wrap_particle(i);
   if (nl_.fragmented()) nl_.compact();
-  // Leave the lists of the old neighbours.
+  // The old neighbours' lists (i leaves them below) are cache misses one per neighbour: start
+  // them now, and do the grid query before touching them.
   {
     const std::uint32_t* blk = nl_.block(i);
-    const std::uint32_t n = blk[0] & 0xFFFFu;
-    for (std::uint32_t k = 1; k <= n; ++k) nl_.remove(blk[k], i);
+    for (std::uint32_t k = 1, n = blk[0] & 0xFFFFu; k <= n; ++k) nl_.prefetch_block(blk[k]);
   }
   set_centre(i);
   grid_.remove(a.cell & kCellMask, i);
@@ -438,6 +438,11 @@ void Simulation::rebuild_list(std::uint32_t i) {
   a.cell = (a.cell & ~kCellMask) | cell;
   grid_.insert(cell, i);
   const std::uint32_t n = collect_neighbours(i);
+  // Leave the lists of the old neighbours.
+  {
+    const std::uint32_t* blk = nl_.block(i);
+    for (std::uint32_t k = 1, m = blk[0] & 0xFFFFu; k <= m; ++k) nl_.remove(blk[k], i);
+  }
   counts_.list_candidates += last_candidates_;
   nl_.clear(i, n);
   for (std::uint32_t k = 0; k < n; ++k) {
