@@ -68,19 +68,27 @@ void CnObserver::add(double c, bool eligible, bool interval, double* row) const 
 void CnObserver::on_collision(const Collision& c) {
   const double t = c.t;
   if (t >= next_sweep_) sweep(t);
-  const std::uint32_t lo = owner(c.i, c.j), hi = lo == c.i ? c.j : c.i;  // owner, partner
+  const std::uint32_t lo = owner(c.i, c.j), hi = lo == c.i ? c.j : c.i;  // owner, the other
+  // A pair lives in the line of its owner or, when that is full, of the other particle (two
+  // choices: a pair overflows only if both lines are full); an entry in line X with partner Y is
+  // the pair {X, Y} wherever it sits, and a pair is held in one place only.
   Slots& r = slots_[lo];
+  Slots& q = slots_[hi];
   const double rel = t - base_;
   const auto now = static_cast<float>(rel), mem = static_cast<float>(memory_);
-  // The pair's slot and the forgotten (or free) slots as bit masks over the line.
+  // The pair's slot and the forgotten (or free) slots of both lines as bit masks (owner's in
+  // the low byte): compares over whole lines, no search loop (where the pair sits is a coin
+  // toss for a branch predictor).
   std::uint32_t hit = 0, old = 0;
   for (std::uint32_t s = 0; s < kSlots; ++s) {
     hit |= static_cast<std::uint32_t>(r.partner[s] == hi) << s;
     old |= static_cast<std::uint32_t>(now - r.t[s] > mem) << s;
+    hit |= static_cast<std::uint32_t>(q.partner[s] == lo) << (s + kSlots);
+    old |= static_cast<std::uint32_t>(now - q.t[s] > mem) << (s + kSlots);
   }
   bool interval = true;  // the pair did not collide within the memory time (or never)
   bool found = false;
-  if (hit == 0 && overflows(lo)) {  // rare: only particles whose line is full
+  if (hit == 0 && overflows(lo)) {  // rare: only owners whose lines were both full
     for (auto& e : overflow_[lo])
       if (e.partner == hi) {
         interval = t - e.t > memory_;
@@ -91,13 +99,14 @@ void CnObserver::on_collision(const Collision& c) {
   }
   if (!found) {
     if ((hit | old) != 0) [[likely]] {
-      // The pair's slot, or else the first forgotten or free one (selects, not branches: which
-      // case it is is a coin toss).
+      // The pair's slot, or else the first forgotten or free one, the owner's line first.
       const auto s = static_cast<std::uint32_t>(__builtin_ctz(hit != 0 ? hit : old));
-      interval = hit == 0 || rel - static_cast<double>(r.t[s]) > memory_;
-      entries_ += r.partner[s] == kEmpty ? 1 : 0;
-      r.partner[s] = hi;
-      r.t[s] = now;
+      Slots& line = s < kSlots ? r : q;
+      const std::uint32_t k = s % kSlots;
+      interval = hit == 0 || rel - static_cast<double>(line.t[k]) > memory_;
+      entries_ += line.partner[k] == kEmpty ? 1 : 0;
+      line.partner[k] = s < kSlots ? hi : lo;
+      line.t[k] = now;
     } else {
       overflow_[lo].push_back({hi, t});
       has_overflow_[lo / 64] |= std::uint64_t{1} << (lo % 64);

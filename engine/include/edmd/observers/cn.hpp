@@ -17,7 +17,8 @@
 // calibration_temperature, memory_time, warmup_time, collisional_temperature; datasets
 // edges [bins+1], all/{density,density_error,counts}, interval/{...}, each group with attributes
 // collisions, overflow. /results/{cn_interval_temperature, cn_interval_fraction}.
-// Cost: one cache line of recent partners per collision (compare masks, no search loop), no samples.
+// Cost: two cache lines of recent partners per collision, prefetched when the pair is known
+// (compare masks, no search loop), no samples.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -41,7 +42,8 @@ class CnObserver : public obs::BlockedObserver {
   bool wants_samples() const override { return false; }
   void on_collision(const Collision& c) override;
   void prefetch(std::uint32_t i, std::uint32_t j) const noexcept override {
-    __builtin_prefetch(&slots_[owner(i, j)], 1);
+    __builtin_prefetch(&slots_[i], 1);
+    __builtin_prefetch(&slots_[j], 1);
   }
   void finish(double t_end) override;
   void write(io::H5Writer& w, const ScalarsObserver& scalars) const override;
@@ -73,15 +75,17 @@ class CnObserver : public obs::BlockedObserver {
     bool eligible, interval;
     std::size_t block;
   };
-  // Pairs that collided within the memory time, kept by one particle of the pair: kSlots
-  // inline slots per particle in one cache line (about 5 live pairs per particle at nu = 0.58)
-  // and a rarely used overflow list. A collision looks its pair up with compare masks over the
-  // whole line (where the pair sits is a coin toss for a branch predictor); an entry older than
-  // the memory time counts as forgotten and its slot is reused; a sweep every quarter memory
-  // time empties the rest, so at most the pairs of the last 1.25 memory times are held. Inline
-  // times are floats relative to the last sweep (|t - base| < 1.25 memory: rounding below 1.5e-7
-  // of the memory time, which only decides pairs colliding that close to exactly one memory time
-  // apart).
+  // Pairs that collided within the memory time: kSlots inline slots per particle in one cache
+  // line and a rarely used overflow list. A pair sits in the line of its owner (owner()) or,
+  // when that is full, in the other particle's line (two choices: at nu = 0.40, e = 0.92, with
+  // ~5.6 live pairs per owner, 0.2% of the collisions look in the overflow list against 4.6%
+  // with the owner's line only); beyond both, in the owner's overflow list. A collision looks
+  // its pair up with compare masks over both lines (where the pair sits is a coin toss for a
+  // branch predictor); an entry older than the memory time counts as forgotten and its slot is
+  // reused; a sweep every quarter memory time empties the rest, so at most the pairs of the last
+  // 1.25 memory times are held. Inline times are floats relative to the last sweep
+  // (|t - base| < 1.25 memory: rounding below 1.5e-7 of the memory time, which only decides
+  // pairs colliding that close to exactly one memory time apart).
   static constexpr std::uint32_t kSlots = 8;
   static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
   struct alignas(64) Slots {
