@@ -502,7 +502,8 @@ void Simulation::check_progress() {
 void Simulation::process_pair(std::uint32_t i) {
   const Prediction q = pred_[i];
   const std::uint32_t j = q.partner;
-  nl_.prefetch_head(i);
+  // i's list is needed whether the prediction is stale (re-predict i) or not.
+  nl_.prefetch_block(i);
   nl_.prefetch_head(j);
   calendar_.prefetch(i);
   calendar_.prefetch(j);
@@ -516,7 +517,6 @@ void Simulation::process_pair(std::uint32_t i) {
   }
   // Large N: the neighbour lists of both and the neighbours' records are cache misses one behind
   // the other; start them all before the collision arithmetic.
-  nl_.prefetch_block(i);
   nl_.prefetch_block(j);
   for (const Observer* o : collision_obs_) o->prefetch(i, j);
   advance(b);
