@@ -24,7 +24,7 @@ const std::vector<ObserverInfo>& observer_catalogue() {
        "omega0) (Figs. 2b, 3, 4); a few flops per collision, +0-2% production time (measured, edmd_bench --observers)"},
       {"cn",
        "histograms P_all(|c_n|) and P_interval(|c_n|) (pair did not collide during the preceding 1/gammadot) "
-       "(Figs. 5, 6); a look-up in one cache line of recent partners per collision, +7-8% production time"},
+       "(Figs. 5, 6); a look-up in two prefetched cache lines of recent partners per collision, +6-11% production time"},
       {"rdf",
        "radial distribution g(r), bins 0.001 up to r = 1.1 then 0.01 up to 4, and its contact peak (Fig. 2a); a "
        "snapshot every 20 collisions per particle (17-30 ms each at N ~ 9000), +23% (nu 0.40) to +63% (nu 0.58) "
