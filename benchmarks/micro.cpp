@@ -1,5 +1,5 @@
 // Micro-benchmarks of the hot pieces: pair prediction (scalar rule and the batch kernel), the
-// event calendar, the shell-centre grid query, neighbour-table updates, the collision rule, and
+// event calendar, the shell-centre grid query and the rebuild's range test, neighbour-table updates, the collision rule, and
 // whole engine events (one rebuild, one prediction) measured through the public API.
 #include <benchmark/benchmark.h>
 
@@ -9,6 +9,7 @@
 
 #include "edmd/collision.hpp"
 #include "edmd/event_calendar.hpp"
+#include "edmd/list_kernel.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/pair_kernel.hpp"
 #include "edmd/random.hpp"
@@ -106,6 +107,63 @@ static void BM_GridQuery(benchmark::State& st) {
   benchmark::DoNotOptimize(found);
 }
 BENCHMARK(BM_GridQuery)->Arg(0)->Arg(1);
+
+// The rebuild's range test (second phase of a list rebuild) on 80 candidates around a centre at
+// the density of nu = 0.40, range 1.6: args (sheared, SSE2). Per call; divide by 80.
+static void BM_FilterCandidates(benchmark::State& st) {
+  const bool sheared = st.range(0) != 0, simd = st.range(1) != 0;
+  const std::size_t n = 6112, nc = 80;
+  Rng rng(4);
+  std::vector<ListCentre> cs(n);
+  std::vector<std::uint8_t> tags(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cs[i].xr = rng.uniform() * 20.0;
+    cs[i].y = static_cast<float>(rng.uniform() * 10.0);
+    cs[i].z = static_cast<float>((rng.uniform() - 0.5) * 40.0);
+    tags[i] = static_cast<std::uint8_t>(rng.uniform() * 5);
+  }
+  // Query sets: a centre and 80 candidates within 2.2 sigma of it (about a sixth within range).
+  constexpr int kSets = 64;
+  std::vector<std::uint32_t> cand(kSets * nc);
+  std::vector<ListFrame> frames(kSets);
+  for (int s = 0; s < kSets; ++s) {
+    const auto self = static_cast<std::uint32_t>(rng.uniform() * n);
+    ListFrame& f = frames[s];
+    f = ListFrame{cs[self].xr, cs[self].y, cs[self].z, 20.0, 10.0, 40.0, 1.0 / 20, 1.0 / 10, 1.0 / 40, 1.6 * 1.6};
+    f.self = self;
+    if (sheared) {
+      f.rate = 1.0;
+      f.d0 = 3.7;
+      f.now = 0.3;
+      f.frame_time = 0.2;
+      f.frame_period = 0.175;
+      f.frame_lives = 4;
+      f.frame_index = 4;
+    }
+    for (std::size_t k = 0; k < nc; ++k) {
+      const auto j = static_cast<std::uint32_t>(rng.uniform() * n);
+      cs[j].xr = cs[self].xr + 4.4 * (rng.uniform() - 0.5);
+      cs[j].y = static_cast<float>(cs[self].y + 4.4 * (rng.uniform() - 0.5));
+      cs[j].z = static_cast<float>(cs[self].z + 4.4 * (rng.uniform() - 0.5));
+      cand[s * nc + k] = j;
+    }
+  }
+  std::vector<std::uint32_t> out(nc);
+  std::size_t k = 0, hits = 0;
+  for (auto _ : st) {
+    const int s = static_cast<int>(k++ % kSets);
+    const std::uint32_t* c = &cand[s * nc];
+    if (sheared)
+      hits += simd ? filter_candidates<true>(frames[s], cs.data(), tags.data(), c, nc, out.data())
+                   : filter_candidates_scalar<true>(frames[s], cs.data(), tags.data(), c, nc, out.data());
+    else
+      hits += simd ? filter_candidates<false>(frames[s], cs.data(), tags.data(), c, nc, out.data())
+                   : filter_candidates_scalar<false>(frames[s], cs.data(), tags.data(), c, nc, out.data());
+  }
+  benchmark::DoNotOptimize(hits);
+  st.counters["hits"] = benchmark::Counter(static_cast<double>(hits) / static_cast<double>(k));
+}
+BENCHMARK(BM_FilterCandidates)->ArgsProduct({{0, 1}, {0, 1}});
 
 // Neighbour-table traffic of one rebuild: drop i from 12 lists, push i into 12 others.
 static void BM_NeighbourTableRebuild(benchmark::State& st) {
