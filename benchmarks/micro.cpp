@@ -1,6 +1,7 @@
 // Micro-benchmarks of the hot pieces: pair prediction (scalar rule and the batch kernel), the
-// event calendar, the shell-centre grid query and the rebuild's range test, neighbour-table updates, the collision rule, and
-// whole engine events (one rebuild, one prediction) measured through the public API.
+// event calendar, the shell-centre grid query and the rebuild's range test, neighbour-table
+// updates, the collision rule, and whole engine events (one rebuild, one prediction) measured
+// through the public API.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -315,6 +315,37 @@ TEST(Engine, BitIdenticalTrajectoryForTheSameInput) {
   }
 }
 
+// The prefetch hook names each collision's pair before on_collision does, and only for the
+// observers that ask for it.
+TEST(Engine, PrefetchHookNamesEachCollidingPairFirst) {
+  struct Hooked : Observer {
+    bool want;
+    explicit Hooked(bool w) : want(w) {}
+    mutable std::vector<std::pair<std::uint32_t, std::uint32_t>> named;
+    std::size_t collisions = 0, matched = 0;
+    bool wants_prefetch() const noexcept override { return want; }
+    void prefetch(std::uint32_t i, std::uint32_t j) const noexcept override { named.emplace_back(i, j); }
+    void on_collision(const Collision& c) override {
+      ++collisions;
+      matched += !named.empty() && named.back() == std::make_pair(c.i, c.j) ? 1 : 0;
+    }
+  };
+  Rng rng(10);
+  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
+  auto p = test::fcc(box, 3, rng);
+  test::thermalise(box, p, 1.0, rng);
+  Simulation sim(box, p, DynamicsParams{.restitution = 0.9});
+  Hooked yes(true), no(false);
+  sim.add_collision_observer(&yes);
+  sim.add_collision_observer(&no);
+  sim.run(StopCondition{.collisions = 2000});
+  EXPECT_EQ(yes.collisions, 2000u);
+  EXPECT_EQ(yes.named.size(), 2000u);  // after the stale check: not for outdated predictions
+  EXPECT_EQ(yes.matched, 2000u);
+  EXPECT_EQ(no.collisions, 2000u);
+  EXPECT_TRUE(no.named.empty());
+}
+
 TEST(Engine, TuningChangesNothingButRoundOff) {
   // Different skins, lifetimes and cells give different event orders of the lists, never a
   // different collision: the first collisions agree (hard spheres amplify round-off later).

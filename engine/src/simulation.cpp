@@ -219,10 +219,7 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
 
 double Simulation::expiry(std::uint32_t i) const noexcept {
   if (frame_lives_ == 0) return kNever;
-  const std::uint8_t tag = tag_[i];
-  // The 8-bit difference read as signed on purpose (frame tags wrap): -1 .. frame_lives_.
-  const int age = static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index_ - tag));  // NOLINT(bugprone-signed-char-misuse)
-  return frame_time_ + static_cast<double>(static_cast<int>(frame_lives_) - age) * frame_period_;
+  return list_expiry(frame_time_, frame_period_, static_cast<int>(frame_lives_), frame_index_, tag_[i]);
 }
 
 std::uint32_t Simulation::centre_cell(std::uint32_t i, double& x, double& y, double& z) const noexcept {
@@ -518,7 +515,7 @@ void Simulation::process_pair(std::uint32_t i) {
   // Large N: the neighbour lists of both and the neighbours' records are cache misses one behind
   // the other; start them all before the collision arithmetic.
   nl_.prefetch_block(j);
-  for (const Observer* o : collision_obs_) o->prefetch(i, j);
+  for (const Observer* o : prefetch_obs_) o->prefetch(i, j);
   advance(b);
   Collision c;
   c.i = i;

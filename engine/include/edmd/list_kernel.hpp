@@ -46,6 +46,15 @@ inline int list_age(std::uint32_t frame_index, std::uint8_t tag) noexcept {
   // The 8-bit difference read as signed on purpose (frame tags wrap): -1 .. frame_lives.
   return static_cast<std::int8_t>(static_cast<std::uint8_t>(frame_index - tag));  // NOLINT(bugprone-signed-char-misuse)
 }
+}  // namespace detail
+
+// End of the life of a list with frame tag `tag` (sheared: frame_lives > 0): a frame boundary.
+inline double list_expiry(double frame_time, double frame_period, int frame_lives, std::uint32_t frame_index,
+                          std::uint8_t tag) noexcept {
+  return frame_time + static_cast<double>(frame_lives - detail::list_age(frame_index, tag)) * frame_period;
+}
+
+namespace detail {
 
 // One candidate, unsheared: the centres' minimum-image distance below the range.
 inline bool in_range_still(const ListFrame& f, const ListCentre& b) noexcept {
@@ -68,8 +77,7 @@ inline bool in_range_sheared(const ListFrame& f, const ListCentre& b, std::uint8
   const double u = f.rate * dz;
   dx = dx - sz * f.d0 + u * f.now;
   dx -= f.lx * round_nearest(dx * f.ilx);
-  const double expiry =
-      f.frame_time + static_cast<double>(f.frame_lives - list_age(f.frame_index, tag)) * f.frame_period;
+  const double expiry = list_expiry(f.frame_time, f.frame_period, f.frame_lives, f.frame_index, tag);
   const double dx1 = dx + u * (expiry - f.now);
   const double ax = std::abs(dx), ax1 = std::abs(dx1);
   const double mx = dx * dx1 > 0.0 ? (ax1 < ax ? ax1 : ax) : 0.0;

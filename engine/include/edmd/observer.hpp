@@ -17,6 +17,9 @@ class Observer {
   virtual void on_collision(const Collision& /*c*/) {}
   // Called when the pair (i, j) is known to collide, a few hundred ns before on_collision (the
   // engine re-predicts both particles in between): start the cache misses on_collision will take.
+  // Only for observers whose wants_prefetch() is true when they are added (the others are not
+  // called, so an observer without per-pair memory pays nothing for the hook).
+  virtual bool wants_prefetch() const noexcept { return false; }
   virtual void prefetch(std::uint32_t /*i*/, std::uint32_t /*j*/) const noexcept {}
   // At every sample time: all particles are synchronised to sim.time().
   virtual void on_sample(const Simulation& /*sim*/) {}

@@ -104,10 +104,14 @@ class Simulation {
              double t0 = 0.0, double delta0 = 0.0);
 
   // Observers are not owned; they must outlive the run() calls that use them.
-  void add_collision_observer(Observer* o) { collision_obs_.push_back(o); }
+  void add_collision_observer(Observer* o) {
+    collision_obs_.push_back(o);
+    if (o->wants_prefetch()) prefetch_obs_.push_back(o);
+  }
   void add_sample_observer(Observer* o) { sample_obs_.push_back(o); }
   void clear_observers() {
     collision_obs_.clear();
+    prefetch_obs_.clear();
     sample_obs_.clear();
   }
   // Samples every dt from now on (kNever: no samples); the schedule persists across run() calls.
@@ -228,6 +232,7 @@ class Simulation {
   std::vector<std::uint32_t> scratch_;  // candidates of a list query, then its hits
   std::uint32_t last_candidates_ = 0;
   std::vector<Observer*> collision_obs_, sample_obs_;
+  std::vector<const Observer*> prefetch_obs_;  // the collision observers that want prefetch()
 
   // Neighbour-list geometry (configure_lists()).
   double skin_ = 0.2, range_ = 1.4, range2_ = 1.96, lifetime_ = kNever, frame_period_ = kNever;

@@ -41,6 +41,7 @@ class CnObserver : public obs::BlockedObserver {
   explicit CnObserver(const ObserverContext& ctx, const CnParams& p = {});
   bool wants_samples() const override { return false; }
   void on_collision(const Collision& c) override;
+  bool wants_prefetch() const noexcept override { return true; }
   void prefetch(std::uint32_t i, std::uint32_t j) const noexcept override {
     __builtin_prefetch(&slots_[i], 1);
     __builtin_prefetch(&slots_[j], 1);
