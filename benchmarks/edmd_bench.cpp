@@ -31,7 +31,7 @@
 //   edmd_bench [--repeat 3] [--cpp 50] [--quick] [--case SUBSTRING] [--no-workload]
 //              [--observers] [--obs-repeat 5] [--obs-cpp 200]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
-//              [--skin S] [--life L] [--frame F] [--cell W]
+//              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -435,11 +435,14 @@ int main(int argc, char** argv) {
     } else if (arg("--cell")) {
       g_tuning.cell_width = std::atof(argv[++a]);
       g_tuned = true;
+    } else if (arg("--lookahead")) {
+      g_tuning.lookahead = std::atoi(argv[++a]);
+      g_tuned = true;
     } else {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
                  "                  [--observers] [--obs-repeat R] [--obs-cpp C]\n"
-                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W]\n");
+                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n");
       return 2;
     }
   }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "edmd/checkpoint.hpp"
@@ -32,6 +33,43 @@ TEST(EventCalendar, TopIsAlwaysTheEarliestSlot) {
     for (std::uint32_t q = 1; q < n; ++q)
       if (t[q] < t[best]) best = q;
     EXPECT_EQ(cal.top_time(), t[best] - 1.0);
+  }
+}
+
+// Over all levels the siblings of the top slot's path hold the earliest time of every other
+// slot: runner_up is then exactly the second event. Over fewer levels it is a guess, but always
+// a slot whose time is no earlier than the top's.
+TEST(EventCalendar, RunnerUpOverAllLevelsIsTheSecondEvent) {
+  Rng rng(21);
+  for (const std::uint32_t n : {1u, 2u, 3u, 5u, 8u, 13u, 64u, 100u, 1000u, 4097u}) {
+    EventCalendar cal(n);
+    std::vector<double> t(n);
+    for (int round = 0; round < 200; ++round) {
+      for (std::uint32_t s = 0; s < n; ++s) {
+        t[s] = rng.uniform();
+        cal.update(s, t[s]);
+      }
+      for (int k = 0; k < 50; ++k) {
+        const auto s = static_cast<std::uint32_t>(rng.uniform() * n);
+        t[s] = rng.uniform();
+        cal.update(s, t[s]);
+      }
+      std::vector<std::uint32_t> order(n);
+      for (std::uint32_t s = 0; s < n; ++s) order[s] = s;
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return t[a] < t[b]; });
+      ASSERT_EQ(cal.top(), order[0]);
+      if (n < 2) {
+        EXPECT_EQ(cal.runner_up(32), 0u);
+        continue;
+      }
+      ASSERT_EQ(cal.runner_up(32), order[1]) << "n = " << n << ", round " << round;
+      for (int levels = 0; levels < 4; ++levels) {
+        const std::uint32_t g = cal.runner_up(levels);
+        ASSERT_LT(g, n);
+        EXPECT_GE(t[g], t[order[0]]);
+        if (levels == 0) EXPECT_EQ(g, order[0]);
+      }
+    }
   }
 }
 

@@ -74,16 +74,27 @@ TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {
 
 // Every centre that comes within reach of the query point at some time of the window, through
 // any periodic or Lees–Edwards image, must be among the query's candidates.
-void check_grid_superset(const Box& box, double width, double reach, int trials, std::uint64_t seed) {
+// clustered: 40% of the centres in eight small clusters (cells whose chains run over one to
+// many blocks, at every block size).
+void check_grid_superset(const Box& box, double width, double reach, int trials, std::uint64_t seed,
+                         bool clustered = false, std::uint32_t want_per_block = 0) {
   const std::size_t n = 400;
   CentreGrid g;
   g.reset(box, {width, width, 0.75 * width}, n);
   g.set_reach(reach);
+  if (want_per_block != 0) ASSERT_EQ(g.per_block(), want_per_block);
   Rng rng(seed);
   std::vector<std::array<double, 3>> c(n);
   std::vector<std::uint32_t> cell(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     c[i] = {rng.uniform() * box.L[0], rng.uniform() * box.L[1], (rng.uniform() - 0.5) * box.L[2]};
+    if (clustered && i % 5 < 2) {
+      // Eight clusters of 20 centres, cubes of edge 0.4 ... 2.5: cells of every chain length.
+      const std::uint32_t k = (i / 5) % 8;
+      const double a = 0.4 + 0.3 * k;
+      c[i] = {(0.1 + 0.11 * k) * box.L[0] + a * (rng.uniform() - 0.5), (0.2 + 0.08 * k) * box.L[1] + a * (rng.uniform() - 0.5),
+              (0.1 * k - 0.35) * box.L[2] + a * (rng.uniform() - 0.5)};
+    }
     cell[i] = g.cell_of(c[i][0], c[i][1], c[i][2]);
     g.insert(cell[i], i);
   }
@@ -127,6 +138,15 @@ TEST(CentreGrid, QueryIsASupersetPeriodic) { check_grid_superset(Box{{12.0, 9.0,
 TEST(CentreGrid, QueryIsASupersetShearedWithDrift) {
   check_grid_superset(Box{{12.0, 9.0, 15.0}, 1.0}, 1.5, 1.5, 400, 3);
   check_grid_superset(Box{{12.0, 9.0, 15.0}, 2.5}, 0.7, 1.3, 400, 4);
+}
+TEST(CentreGrid, QueryIsASupersetWithLongChains) {
+  // The query copies the first two blocks of a cell without looking at its count; chains of
+  // three or more blocks take the slow path. Each block size (2, 6, 14 ids) with full cells.
+  for (const double rate : {0.0, 1.0}) {
+    check_grid_superset(Box{{12.0, 9.0, 15.0}, rate}, 1.5, 1.5, 200, 11, true, 2);
+    check_grid_superset(Box{{12.0, 9.0, 15.0}, rate}, 2.6, 1.5, 200, 12, true, 6);
+    check_grid_superset(Box{{12.0, 9.0, 15.0}, rate}, 4.0, 1.5, 200, 13, true, 14);
+  }
 }
 TEST(CentreGrid, QueryIsASupersetInSmallBoxes) {
   // Fewer cells per edge than the reach spans: layers are visited through several images.
@@ -344,6 +364,23 @@ TEST(Engine, PrefetchHookNamesEachCollidingPairFirst) {
   EXPECT_EQ(yes.matched, 2000u);
   EXPECT_EQ(no.collisions, 2000u);
   EXPECT_TRUE(no.named.empty());
+}
+
+// The lookahead only prefetches: the same collisions bit for bit with it on and off.
+TEST(Engine, LookaheadChangesNoBit) {
+  Rng rng(12);
+  const Box box = test::cubic_box(4 * 125, 0.45, 1.0);
+  auto p = test::fcc(box, 5, rng);
+  test::thermalise(box, p, 1.0, rng);
+  const EngineTuning off{.lookahead = 0}, on{.lookahead = 1};
+  const auto a = run_events(box, p, 0.8, 20000, &off), b = run_events(box, p, 0.8, 20000, &on);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].i, b[k].i) << k;
+    ASSERT_EQ(a[k].j, b[k].j) << k;
+    ASSERT_EQ(a[k].t, b[k].t) << k;
+    ASSERT_EQ(a[k].dE, b[k].dE) << k;
+  }
 }
 
 TEST(Engine, TuningChangesNothingButRoundOff) {

@@ -95,7 +95,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"huge_cells", 0.50, 1.0, 0.0, 3, 0, 2000, EngineTuning{.cell_width = 3.0}},
                       Case{"long_strain_fast_shear", 0.10, 0.95, 8.0, 0, 150, 6000},
                       Case{"small_box_sheared", 0.30, 0.9, 1.0, 0, 40, 3000, EngineTuning{}, 4.6},
-                      Case{"small_box_periodic", 0.35, 1.0, 0.0, 0, 45, 3000, EngineTuning{}, 4.5}),
+                      Case{"small_box_periodic", 0.35, 1.0, 0.0, 0, 45, 3000, EngineTuning{}, 4.5},
+                      // The large-N lookahead prefetch forced on at small N.
+                      Case{"lookahead_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 1}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -18,6 +18,8 @@ namespace {
 constexpr double kRangeMargin = 1e-5;
 // Grid queries reach this much further still (binning and query arithmetic differ by round-off).
 constexpr double kQueryMargin = 2e-5;
+// Auto lookahead from this many particles (EngineTuning::lookahead).
+constexpr std::size_t kLookaheadMin = 16384;
 // Room left between the box half-edge and the reach of a list, so that the minimum image of a
 // listed pair is unique for the whole life of the list.
 constexpr double kImageRoom = 0.1;
@@ -110,6 +112,7 @@ void Simulation::configure_lists() {
   while (std::floor(box_.L[0] / cell) * std::floor(box_.L[1] / cell) * std::floor(box_.L[2] / cell) >= kCellMask)
     cell *= 1.1;
   cell = std::max(cell, 0.25);
+  lookahead_ = tuning_.lookahead < 0 ? p_.size() >= kLookaheadMin : tuning_.lookahead > 0;
   const double zcell = cell;
   grid_.reset(box_, {cell, cell, zcell}, p_.size());
   grid_.set_reach(range_ + kQueryMargin);
@@ -469,6 +472,19 @@ StopReason Simulation::run(const StopCondition& stop) {
       if (process_system(stop, reason)) return reason;
       continue;
     }
+    // Large N: an event starts with a chain of cache misses (its prediction, the partner's
+    // record, the list head, the list block), each waiting for the one before. The next event is
+    // almost always the calendar's runner-up, so its chain is started one event early, in two
+    // stages: the first links now, the second (which needs them) after this event's work.
+    std::uint32_t ahead = nsys;
+    if (lookahead_) {
+      ahead = calendar_.runner_up(6);
+      if (ahead < nsys) {
+        __builtin_prefetch(&pred_[ahead]);
+        __builtin_prefetch(&p_[ahead], 1);
+        nl_.prefetch_head(ahead);
+      }
+    }
     if (pred_[i].partner != i) {
       process_pair(i);
       if (counts_.collisions >= stop_collisions_) {
@@ -477,6 +493,13 @@ StopReason Simulation::run(const StopCondition& stop) {
       }
     } else {
       rebuild_list(i);
+    }
+    if (ahead < nsys) {
+      const std::uint32_t pj = pred_[ahead].partner;
+      __builtin_prefetch(&p_[pj], 1);
+      nl_.prefetch_head(pj);
+      nl_.prefetch_block(ahead);
+      calendar_.prefetch_leaf(ahead);
     }
     if (((counts_.events() & 0xFFFF) == 0)) check_progress();
   }

@@ -13,6 +13,7 @@
 // Stale predictions are not removed eagerly: the engine recognises them when they reach the top
 // (the partner's collision counter changed) and re-predicts.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,28 @@ class EventCalendar {
       __builtin_prefetch(win + node, 1);
     }
   }
+  // A guess at the event after the top one: the earliest of the winners of the siblings of the
+  // top slot's path on its `levels` highest levels (all cached). The true runner-up is the
+  // earliest over all levels; with event times spread evenly over the slots it lies on the
+  // highest k levels with probability 1 - 2^-k. A hint for prefetching, never for the order:
+  // the winner is returned when no sibling is visited.
+  std::uint32_t runner_up(int levels) const noexcept {
+    if (n_ < 2) return 0u;
+    const std::uint32_t w = win_[1], leaf = w + n_;
+    const int depth = 31 - __builtin_clz(leaf);
+    const int m = levels < depth ? levels : depth;
+    std::uint32_t best = w;
+    double tb = std::numeric_limits<double>::infinity();
+    for (int d = 1; d <= m; ++d) {
+      const std::uint32_t sib = (leaf >> (depth - d)) ^ 1u;
+      const double ts = time_[sib];
+      const std::uint32_t ws = winner(sib);
+      best = ts < tb ? ws : best;
+      tb = ts < tb ? ts : tb;
+    }
+    return best;
+  }
+  void prefetch_leaf(std::uint32_t slot) const noexcept { __builtin_prefetch(time_.data() + slot + n_, 1); }
   std::uint32_t top() const noexcept { return n_ < 2 ? 0u : win_[1]; }
   double top_time() const noexcept { return n_ < 2 ? time_[n_] : time_[1]; }
   double time(std::uint32_t slot) const noexcept { return time_[n_ + slot]; }

@@ -191,22 +191,29 @@ class CentreGrid {
   void insert(std::uint32_t c, std::uint32_t i);
   void remove(std::uint32_t c, std::uint32_t i) noexcept;
   std::uint32_t count(std::uint32_t c) const noexcept { return b_[static_cast<std::size_t>(c) * words_]; }
-  // Appends the members of cell c at out (room for count + per_block() needed); returns the
-  // count. Branch free for the usual cell of at most per_block() (the count is a coin toss).
+  // Appends the members of cell c at out (room for count + 2 per_block() needed); returns the
+  // count. Per is per_block() as a constant (query() dispatches on it). The first two blocks are
+  // copied without looking at the count, which is a coin toss at the occupancies used (1.3-3.4
+  // per cell: 15% of the cells of 2-id blocks overflow into a second block); a cell without a
+  // chain links to block 0, whose copy lands beyond the count. Only chains of three or more
+  // blocks take a branch.
+  template <std::uint32_t Per>
   std::uint32_t copy_members(std::uint32_t c, std::uint32_t* out) const noexcept {
-    const std::uint32_t per = per_;
-    const std::uint32_t* b = &b_[static_cast<std::size_t>(c) * words_];
+    constexpr std::size_t kWords = Per + 2;
+    const std::uint32_t* b = &b_[static_cast<std::size_t>(c) * kWords];
     const std::uint32_t n = b[0];
-    for (std::uint32_t q = 0; q < per; ++q) out[q] = b[2 + q];
-    if (n > per) {
-      std::uint32_t left = n - per;
-      out += per;
+    const std::uint32_t* b2 = &b_[static_cast<std::size_t>(b[1]) * kWords];
+    for (std::uint32_t q = 0; q < Per; ++q) out[q] = b[2 + q];
+    for (std::uint32_t q = 0; q < Per; ++q) out[Per + q] = b2[2 + q];
+    if (n > 2 * Per) [[unlikely]] {
+      std::uint32_t left = n - 2 * Per;
+      out += std::size_t{2} * Per;
       for (;;) {
-        b = &b_[static_cast<std::size_t>(b[1]) * words_];
-        for (std::uint32_t q = 0; q < per; ++q) out[q] = b[2 + q];
-        if (left <= per) break;
-        left -= per;
-        out += per;
+        b2 = &b_[static_cast<std::size_t>(b2[1]) * kWords];
+        for (std::uint32_t q = 0; q < Per; ++q) out[q] = b2[2 + q];
+        if (left <= Per) break;
+        left -= Per;
+        out += Per;
       }
     }
     return n;
@@ -235,7 +242,13 @@ class CentreGrid {
   // Appends to out[0 ..) every centre in a cell that may hold a wanted centre (a superset) and
   // returns their number; out grows as needed. Visits no cell twice unless small() (some edge
   // of the reach wraps the box): then the caller must drop duplicates.
-  std::size_t query(const Query& q, std::vector<std::uint32_t>& out) const;
+  std::size_t query(const Query& q, std::vector<std::uint32_t>& out) const {
+    switch (per_) {
+      case 2: return query_impl<2>(q, out);
+      case 6: return query_impl<6>(q, out);
+      default: return query_impl<14>(q, out);
+    }
+  }
   bool small() const noexcept { return small_; }
   // Configure small() for queries of reach r.
   void set_reach(double r) noexcept;
@@ -245,6 +258,8 @@ class CentreGrid {
   }
 
  private:
+  template <std::uint32_t Per>
+  std::size_t query_impl(const Query& q, std::vector<std::uint32_t>& out) const;
   // Periodic index without a division for the usual |i| < 2 n (a division per cell visited
   // costs more than the cell).
   static int wrap(int i, int n) noexcept {
@@ -276,7 +291,8 @@ class CentreGrid {
   std::vector<std::uint32_t> free_;  // free overflow blocks
 };
 
-inline std::size_t CentreGrid::query(const Query& q, std::vector<std::uint32_t>& out) const {
+template <std::uint32_t Per>
+std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& out) const {
   std::size_t n = 0;
   // A box of cells, not a sphere: with cells about as wide as the reach the spherical cut
   // saves almost no cells, and its square roots and floors per row cost more than it saves.
@@ -312,8 +328,10 @@ inline std::size_t CentreGrid::query(const Query& q, std::vector<std::uint32_t>&
       int col = col0;
       for (int c = 0; c < ncols; ++c) {
         const std::uint32_t cell = base + static_cast<std::uint32_t>(col);
-        if (n + count(cell) + per_ > out.size()) out.resize(2 * (n + count(cell) + per_));
-        n += copy_members(cell, out.data() + n);
+        constexpr std::size_t kRoom = std::size_t{2} * Per;  // what copy_members may write past the count
+        if (n + count(cell) + kRoom > out.size()) [[unlikely]]
+          out.resize(2 * (n + count(cell) + kRoom));
+        n += copy_members<Per>(cell, out.data() + n);
         if (++col == n_[0]) col = 0;
       }
       if (++row == n_[1]) row = 0;

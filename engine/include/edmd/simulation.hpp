@@ -82,6 +82,8 @@ struct EngineTuning {
                              // expire at frame boundaries (auto: a quarter of the list lifetime)
   double cell_width = 0;     // edge of the shell grid's cells, sigma (auto: the list range 1 + 2 skin;
                              // under shear 1.15)
+  int lookahead = -1;        // prefetch the likely next event's records during the current one: 1 on, 0 off,
+                             // -1 auto (on from 16384 particles: below that the hot state is cached)
 };
 
 struct StopCondition {
@@ -231,6 +233,7 @@ class Simulation {
   std::vector<double> last_collision_;  // TC model only (relative times)
   std::vector<std::uint32_t> scratch_;  // candidates of a list query, then its hits
   std::uint32_t last_candidates_ = 0;
+  bool lookahead_ = false;
   std::vector<Observer*> collision_obs_, sample_obs_;
   std::vector<const Observer*> prefetch_obs_;  // the collision observers that want prefetch()
 
