@@ -525,6 +525,13 @@ void Simulation::process_pair(std::uint32_t i) {
   // i's list is needed whether the prediction is stale (re-predict i) or not.
   nl_.prefetch_block(i);
   nl_.prefetch_head(j);
+  if (lookahead_) {
+    // The lookahead of the previous event has (usually) brought i's list block and j's list
+    // head: start i's neighbours and j's block now rather than after the collision arithmetic.
+    const std::uint32_t* bi = nl_.block(i);
+    for (std::uint32_t k = 1, n = bi[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[bi[k]]);
+    nl_.prefetch_block(j);
+  }
   calendar_.prefetch(i);
   calendar_.prefetch(j);
   Particle& a = p_[i];
