@@ -383,6 +383,24 @@ TEST(Engine, LookaheadChangesNoBit) {
   }
 }
 
+// Lists that live a single frame expire at the next frame boundary. When a sample re-bases the
+// clock at (round-off) the instant of a boundary, the boundary and the expiries of the lists of
+// the frame can differ in the last bit; a list rebuilt in that gap must not get the expiry it
+// already has (that was an endless loop of rebuilds at one instant, reported as an inelastic
+// collapse). Samples every 0.05 and frames of 0.175 strain meet every 0.35.
+TEST(Engine, SingleFrameListsSurviveBoundariesAtSampleTimes) {
+  Rng rng(14);
+  const Box box = test::cubic_box(4 * 125, 0.50, 1.0);
+  auto p = test::fcc(box, 5, rng);
+  test::thermalise(box, p, 1.0, rng);
+  Simulation sim(box, p, DynamicsParams{.restitution = 0.92});
+  sim.set_tuning(EngineTuning{.list_lifetime = 0.25, .frame_period = 0.175});
+  sim.set_sample_interval(0.05);
+  EXPECT_NO_THROW(sim.run(StopCondition{.time = 60.0}));
+  EXPECT_GT(sim.counts().list_expiries, 1000u);
+  EXPECT_GE(sim.counts().window_shifts, 300u);
+}
+
 TEST(Engine, TuningChangesNothingButRoundOff) {
   // Different skins, lifetimes and cells give different event orders of the lists, never a
   // different collision: the first collisions agree (hard spheres amplify round-off later).

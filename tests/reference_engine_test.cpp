@@ -96,6 +96,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"long_strain_fast_shear", 0.10, 0.95, 8.0, 0, 150, 6000},
                       Case{"small_box_sheared", 0.30, 0.9, 1.0, 0, 40, 3000, EngineTuning{}, 4.6},
                       Case{"small_box_periodic", 0.35, 1.0, 0.0, 0, 45, 3000, EngineTuning{}, 4.5},
+                      // Lists that live one frame (they expire at the next frame boundary).
+                      Case{"single_frame_lists", 0.45, 0.9, 1.0, 3, 0, 3000,
+                           EngineTuning{.list_lifetime = 0.25, .frame_period = 0.175}},
                       // The large-N lookahead prefetch forced on at small N.
                       Case{"lookahead_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 1}}),
     [](const auto& info) { return std::string(info.param.name); });

@@ -215,7 +215,14 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   // The list's frame tag: lists expire at a frame boundary, frame_lives_ frames after the one
   // they start in (a list made at the instant of a boundary whose re-basing is still pending
   // belongs to the next frame).
-  const std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
+  std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
+  // Round-off: once the clock has been re-based, frame_time_ + lives period (the expiry of a
+  // list of this frame) and t_frame_ may differ in the last bit. With lists of a single frame
+  // that expiry can then lie at or before now while the boundary is still ahead, and the list
+  // would be rebuilt at this instant for ever: such a list belongs to the next frame too.
+  if (frame_lives_ != 0 && list_expiry(frame_time_, frame_period_, static_cast<int>(frame_lives_), frame_index_,
+                                       static_cast<std::uint8_t>(tag)) <= now_)
+    tag = (tag + 1u) & 0xFFu;
   p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
   tag_[i] = static_cast<std::uint8_t>(tag);
 }
