@@ -127,6 +127,8 @@ static void BM_FilterCandidates(benchmark::State& st) {
   constexpr int kSets = 64;
   std::vector<std::uint32_t> cand(kSets * nc);
   std::vector<ListFrame> frames(kSets);
+  ExpiryTable expiries{};
+  fill_expiry_table(0.2, 0.175, 4, 4, expiries);
   for (int s = 0; s < kSets; ++s) {
     const auto self = static_cast<std::uint32_t>(rng.uniform() * n);
     ListFrame& f = frames[s];
@@ -140,6 +142,7 @@ static void BM_FilterCandidates(benchmark::State& st) {
       f.frame_period = 0.175;
       f.frame_lives = 4;
       f.frame_index = 4;
+      f.expiry_of_tag = expiries.data();
     }
     for (std::size_t k = 0; k < nc; ++k) {
       const auto j = static_cast<std::uint32_t>(rng.uniform() * n);

@@ -221,6 +221,9 @@ void check_list_filter(bool sheared) {
       f.frame_lives = 4;
       f.frame_index = static_cast<std::uint32_t>(rng.uniform() * 1000);
     }
+    ExpiryTable expiries{};
+    fill_expiry_table(f.frame_time, f.frame_period, f.frame_lives, f.frame_index, expiries);
+    f.expiry_of_tag = expiries.data();
     const auto nc = static_cast<std::uint32_t>(1 + rng.uniform() * 90);
     std::vector<ListCentre> cs(nc + 1);
     std::vector<std::uint8_t> tags(nc + 1);

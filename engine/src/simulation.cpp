@@ -113,6 +113,7 @@ void Simulation::configure_lists() {
     cell *= 1.1;
   cell = std::max(cell, 0.25);
   lookahead_ = tuning_.lookahead < 0 ? p_.size() >= kLookaheadMin : tuning_.lookahead > 0;
+  refresh_expiry_table();
   const double zcell = cell;
   grid_.reset(box_, {cell, cell, zcell}, p_.size());
   grid_.set_reach(range_ + kQueryMargin);
@@ -220,16 +221,19 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   // list of this frame) and t_frame_ may differ in the last bit. With lists of a single frame
   // that expiry can then lie at or before now while the boundary is still ahead, and the list
   // would be rebuilt at this instant for ever: such a list belongs to the next frame too.
-  if (frame_lives_ != 0 && list_expiry(frame_time_, frame_period_, static_cast<int>(frame_lives_), frame_index_,
-                                       static_cast<std::uint8_t>(tag)) <= now_)
-    tag = (tag + 1u) & 0xFFu;
+  if (expiry_of_tag_[tag] <= now_) tag = (tag + 1u) & 0xFFu;
   p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
   tag_[i] = static_cast<std::uint8_t>(tag);
 }
 
-double Simulation::expiry(std::uint32_t i) const noexcept {
-  if (frame_lives_ == 0) return kNever;
-  return list_expiry(frame_time_, frame_period_, static_cast<int>(frame_lives_), frame_index_, tag_[i]);
+double Simulation::expiry(std::uint32_t i) const noexcept { return expiry_of_tag_[tag_[i]]; }
+
+void Simulation::refresh_expiry_table() noexcept {
+  // After every change of the frame clock (frame_time_, frame_index_), before the next expiry.
+  if (frame_lives_ == 0)
+    expiry_of_tag_.fill(kNever);
+  else
+    fill_expiry_table(frame_time_, frame_period_, static_cast<int>(frame_lives_), frame_index_, expiry_of_tag_);
 }
 
 std::uint32_t Simulation::centre_cell(std::uint32_t i, double& x, double& y, double& z) const noexcept {
@@ -280,6 +284,7 @@ std::uint32_t Simulation::collect_neighbours(std::uint32_t i) {
   f.frame_period = frame_period_;
   f.frame_lives = static_cast<int>(frame_lives_);
   f.frame_index = frame_index_;
+  f.expiry_of_tag = expiry_of_tag_.data();
   return filter_candidates<true>(f, centre_.data(), tag_.data(), buf, nc, buf);
 }
 
@@ -291,6 +296,7 @@ void Simulation::reinitialise() {
   const bool sheared = box_.shear_rate != 0.0;
   frame_time_ = now_;
   frame_index_ = 0;
+  refresh_expiry_table();
   frame_shift_ = sheared ? le_.at(now_) : 0.0;
   t_frame_ = sheared ? now_ + frame_period_ : kNever;
   grid_.clear();
@@ -640,6 +646,7 @@ void Simulation::rebase_frame() {
   ++counts_.window_shifts;
   ++frame_index_;
   frame_time_ = now_;
+  refresh_expiry_table();
   frame_shift_ = le_.at(now_);
   t_frame_ = now_ + frame_period_;
   grid_.clear();
@@ -666,6 +673,7 @@ void Simulation::rebase_clock() {
     le_.rebase(t0, periods);
   }
   frame_time_ -= t0;
+  refresh_expiry_table();
   t_frame_ -= t0;
   t_stop_ -= t0;
   t_origin_ += t0;
@@ -735,6 +743,7 @@ std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader&
   const auto ints = fit(r.get<std::uint64_t>(prefix + "integers"), 5, "counters");
   s.frame_index_ = static_cast<std::uint32_t>(ints[0]);
   s.frame_lives_ = static_cast<std::uint32_t>(ints[1]);
+  s.refresh_expiry_table();
   s.stop_collisions_ = ints[2];
   s.progress_events_ = ints[3];
   s.last_candidates_ = static_cast<std::uint32_t>(ints[4]);

@@ -7,6 +7,7 @@
 // is one more coin toss (does dx change sign?). So the test is branch free and two candidates
 // per SSE2 instruction (the x86-64 baseline); the scalar version performs the same IEEE
 // operations in the same order on each lane and gives the same bits (tests/neighbour_list_test).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -39,6 +40,9 @@ struct ListFrame {
   int frame_lives = 0;
   std::uint32_t frame_index = 0;
   std::uint32_t self = 0;         // the rebuilt particle (never its own neighbour)
+  // Sheared, SSE2 filter: list_expiry of every frame tag (fill_expiry_table; the frame clock above
+  // fixes it, so it is made once per frame, not per candidate).
+  const double* expiry_of_tag = nullptr;
 };
 
 namespace detail {
@@ -52,6 +56,14 @@ inline int list_age(std::uint32_t frame_index, std::uint8_t tag) noexcept {
 inline double list_expiry(double frame_time, double frame_period, int frame_lives, std::uint32_t frame_index,
                           std::uint8_t tag) noexcept {
   return frame_time + static_cast<double>(frame_lives - detail::list_age(frame_index, tag)) * frame_period;
+}
+
+// list_expiry of each of the 256 frame tags under the frame clock of f (sheared).
+using ExpiryTable = std::array<double, 256>;
+inline void fill_expiry_table(double frame_time, double frame_period, int frame_lives, std::uint32_t frame_index,
+                              ExpiryTable& t) noexcept {
+  for (std::uint32_t tag = 0; tag < t.size(); ++tag)
+    t[tag] = list_expiry(frame_time, frame_period, frame_lives, frame_index, static_cast<std::uint8_t>(tag));
 }
 
 namespace detail {
@@ -109,7 +121,6 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
   const __m128d ilx = _mm_set1_pd(f.ilx), ily = _mm_set1_pd(f.ily), ilz = _mm_set1_pd(f.ilz);
   const __m128d r2 = _mm_set1_pd(f.range2);
   const __m128d rate = _mm_set1_pd(f.rate), d0 = _mm_set1_pd(f.d0), now = _mm_set1_pd(f.now);
-  const __m128d ft = _mm_set1_pd(f.frame_time), fp = _mm_set1_pd(f.frame_period);
   auto rnd = [&](__m128d v) { return _mm_sub_pd(_mm_add_pd(v, magic), magic); };
   for (; k + 2 <= nc; k += 2) {
     const std::uint32_t j0 = cand[k], j1 = cand[k + 1];
@@ -133,9 +144,7 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
       const __m128d u = _mm_mul_pd(rate, dz);
       dx = _mm_add_pd(_mm_sub_pd(dx, _mm_mul_pd(sz, d0)), _mm_mul_pd(u, now));
       dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
-      const __m128d lives = _mm_cvtepi32_pd(_mm_set_epi32(0, 0, f.frame_lives - detail::list_age(f.frame_index, tags[j1]),
-                                                          f.frame_lives - detail::list_age(f.frame_index, tags[j0])));
-      const __m128d expiry = _mm_add_pd(ft, _mm_mul_pd(lives, fp));
+      const __m128d expiry = _mm_set_pd(f.expiry_of_tag[tags[j1]], f.expiry_of_tag[tags[j0]]);
       const __m128d dx1 = _mm_add_pd(dx, _mm_mul_pd(u, _mm_sub_pd(expiry, now)));
       const __m128d ax = _mm_and_pd(dx, absmask), ax1 = _mm_and_pd(dx1, absmask);
       const __m128d nearer = _mm_cmplt_pd(ax1, ax);

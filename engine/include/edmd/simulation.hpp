@@ -227,6 +227,8 @@ class Simulation {
   // sheared rebuild needs the expiry of each of its ~80 candidates, and one byte per particle in a
   // few kB stays in L1 where the candidate's particle record is one more cache line each.
   std::vector<std::uint8_t> tag_;
+  ExpiryTable expiry_of_tag_{};  // list expiry by frame tag under the current frame clock (kNever unsheared)
+  void refresh_expiry_table() noexcept;
   NeighbourTable nl_;
   CentreGrid grid_;
   mutable CellList cells_;              // cells() only
