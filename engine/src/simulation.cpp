@@ -487,8 +487,9 @@ StopReason Simulation::run(const StopCondition& stop) {
     }
     // Large N: an event starts with a chain of cache misses (its prediction, the partner's
     // record, the list head, the list block), each waiting for the one before. The next event is
-    // almost always the calendar's runner-up, so its chain is started one event early, in two
-    // stages: the first links now, the second (which needs them) after this event's work.
+    // almost always the calendar's runner-up, so its chain is started one event early, in
+    // stages: the first links now, the second (which needs them) after this event's work, the
+    // third when it comes due (process_pair).
     std::uint32_t ahead = nsys;
     if (lookahead_) {
       ahead = calendar_.runner_up(6);
