@@ -323,12 +323,8 @@ std::vector<Collision> run_events(const Box& box, const std::vector<Particle>& p
   return rec.ev;
 }
 
-TEST(Engine, BitIdenticalTrajectoryForTheSameInput) {
-  Rng rng(8);
-  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
-  auto p = test::fcc(box, 3, rng);
-  test::thermalise(box, p, 1.0, rng);
-  const auto a = run_events(box, p, 0.8, 20000), b = run_events(box, p, 0.8, 20000);
+// The same collisions, bit for bit (pairs, times, energy changes).
+void expect_same_events(const std::vector<Collision>& a, const std::vector<Collision>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     ASSERT_EQ(a[k].i, b[k].i) << k;
@@ -336,6 +332,15 @@ TEST(Engine, BitIdenticalTrajectoryForTheSameInput) {
     ASSERT_EQ(a[k].t, b[k].t) << k;  // exact
     ASSERT_EQ(a[k].dE, b[k].dE) << k;
   }
+}
+
+TEST(Engine, BitIdenticalTrajectoryForTheSameInput) {
+  Rng rng(8);
+  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
+  auto p = test::fcc(box, 3, rng);
+  test::thermalise(box, p, 1.0, rng);
+  const auto a = run_events(box, p, 0.8, 20000), b = run_events(box, p, 0.8, 20000);
+  expect_same_events(a, b);
 }
 
 // The prefetch hook names each collision's pair before on_collision does, and only for the
@@ -377,20 +382,13 @@ TEST(Engine, LookaheadChangesNoBit) {
   test::thermalise(box, p, 1.0, rng);
   const EngineTuning off{.lookahead = 0}, on{.lookahead = 1};
   const auto a = run_events(box, p, 0.8, 20000, &off), b = run_events(box, p, 0.8, 20000, &on);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    ASSERT_EQ(a[k].i, b[k].i) << k;
-    ASSERT_EQ(a[k].j, b[k].j) << k;
-    ASSERT_EQ(a[k].t, b[k].t) << k;
-    ASSERT_EQ(a[k].dE, b[k].dE) << k;
-  }
+  expect_same_events(a, b);
 }
 
-// Lists that live a single frame expire at the next frame boundary. When a sample re-bases the
-// clock at (round-off) the instant of a boundary, the boundary and the expiries of the lists of
-// the frame can differ in the last bit; a list rebuilt in that gap must not get the expiry it
-// already has (that was an endless loop of rebuilds at one instant, reported as an inelastic
-// collapse). Samples every 0.05 and frames of 0.175 strain meet every 0.35.
+// Lists that live a single frame expire at the next frame boundary. Samples re-base the clock;
+// the boundary and the lists' expiry must stay the same number through it, else a list made
+// just before the boundary expires at once, again and again (that was an endless loop of
+// rebuilds at one instant, reported as an inelastic collapse, at the first boundary).
 TEST(Engine, SingleFrameListsSurviveBoundariesAtSampleTimes) {
   Rng rng(14);
   const Box box = test::cubic_box(4 * 125, 0.50, 1.0);

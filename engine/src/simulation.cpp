@@ -216,12 +216,7 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   // The list's frame tag: lists expire at a frame boundary, frame_lives_ frames after the one
   // they start in (a list made at the instant of a boundary whose re-basing is still pending
   // belongs to the next frame).
-  std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
-  // Round-off: once the clock has been re-based, frame_time_ + lives period (the expiry of a
-  // list of this frame) and t_frame_ may differ in the last bit. With lists of a single frame
-  // that expiry can then lie at or before now while the boundary is still ahead, and the list
-  // would be rebuilt at this instant for ever: such a list belongs to the next frame too.
-  if (expiry_of_tag_[tag] <= now_) tag = (tag + 1u) & 0xFFu;
+  const std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
   p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
   tag_[i] = static_cast<std::uint8_t>(tag);
 }
@@ -557,8 +552,9 @@ void Simulation::process_pair(std::uint32_t i) {
     return;
   }
   // Large N: the neighbour lists of both and the neighbours' records are cache misses one behind
-  // the other; start them all before the collision arithmetic.
-  nl_.prefetch_block(j);
+  // the other; start them all before the collision arithmetic (with the lookahead, j's block
+  // was started above).
+  if (!lookahead_) nl_.prefetch_block(j);
   for (const Observer* o : prefetch_obs_) o->prefetch(i, j);
   advance(b);
   Collision c;
@@ -675,7 +671,10 @@ void Simulation::rebase_clock() {
   }
   frame_time_ -= t0;
   refresh_expiry_table();
-  t_frame_ -= t0;
+  // The boundary by the same formula as the lists' expiries (list_expiry of a list in its last
+  // frame), not t_frame_ - t0: the two roundings can differ in the last bit, and with lists of a
+  // single frame a list made in the gap would expire at once, again and again.
+  if (t_frame_ != kNever) t_frame_ = frame_time_ + frame_period_;
   t_stop_ -= t0;
   t_origin_ += t0;
   now_ = 0.0;
