@@ -133,7 +133,6 @@ static void BM_FilterCandidates(benchmark::State& st) {
     const auto self = static_cast<std::uint32_t>(rng.uniform() * n);
     ListFrame& f = frames[s];
     f = ListFrame{cs[self].xr, cs[self].y, cs[self].z, 20.0, 10.0, 40.0, 1.0 / 20, 1.0 / 10, 1.0 / 40, 1.6 * 1.6};
-    f.self = self;
     if (sheared) {
       f.rate = 1.0;
       f.d0 = 3.7;

@@ -227,7 +227,8 @@ void check_list_filter(bool sheared) {
     const auto nc = static_cast<std::uint32_t>(1 + rng.uniform() * 90);
     std::vector<ListCentre> cs(nc + 1);
     std::vector<std::uint8_t> tags(nc + 1);
-    // Centre 0 is the rebuilt one (also among the candidates: never its own neighbour).
+    // Centre 0 is the rebuilt one (not among the candidates: a rebuild queries the grid before
+    // the particle re-enters it).
     auto place = [&](double x, double y, double z, ListCentre& c) {
       // Into the primary box as the engine keeps centres: z in [-Lz/2, Lz/2) with the
       // Lees–Edwards shift, y periodic, then xr = x - gammadot z now.
@@ -244,7 +245,6 @@ void check_list_filter(bool sheared) {
     f.xr = cs[0].xr;
     f.y = cs[0].y;
     f.z = cs[0].z;
-    f.self = 0;
     std::vector<std::uint32_t> cand(nc);
     for (std::uint32_t k = 1; k <= nc; ++k) {
       const double r = 3.0 * std::cbrt(rng.uniform());
@@ -253,7 +253,7 @@ void check_list_filter(bool sheared) {
       place(ax + r * u[0] / un, ay + r * u[1] / un, az + r * u[2] / un, cs[k]);
       tags[k] = static_cast<std::uint8_t>(f.frame_index - static_cast<std::uint32_t>(rng.uniform() * 6) + 1u);
     }
-    for (std::uint32_t k = 0; k < nc; ++k) cand[k] = static_cast<std::uint32_t>(rng.uniform() * (nc + 1));
+    for (std::uint32_t k = 0; k < nc; ++k) cand[k] = 1 + static_cast<std::uint32_t>(rng.uniform() * nc);
     std::vector<std::uint32_t> got(cand), want(nc);
     const std::uint32_t n = sheared ? filter_candidates<true>(f, cs.data(), tags.data(), got.data(), nc, got.data())
                                     : filter_candidates<false>(f, cs.data(), tags.data(), got.data(), nc, got.data());
@@ -266,10 +266,6 @@ void check_list_filter(bool sheared) {
     std::set<std::uint32_t> kept(want.begin(), want.begin() + m);
     for (std::uint32_t k = 0; k < nc; ++k) {
       const std::uint32_t j = cand[k];
-      if (j == 0) {
-        EXPECT_FALSE(kept.count(0));
-        continue;
-      }
       const ListCentre& b = cs[j];
       const double age = static_cast<std::int8_t>(static_cast<std::uint8_t>(f.frame_index - tags[j]));
       const double t1 = sheared ? f.frame_time + (f.frame_lives - age) * f.frame_period : now;
@@ -400,6 +396,53 @@ TEST(Engine, SingleFrameListsSurviveBoundariesAtSampleTimes) {
   EXPECT_NO_THROW(sim.run(StopCondition{.time = 60.0}));
   EXPECT_GT(sim.counts().list_expiries, 1000u);
   EXPECT_GE(sim.counts().window_shifts, 300u);
+}
+
+// After thousands of rebuilds (shell exits and, sheared, expiries) the lists are what the
+// engine's proof needs: symmetric, without duplicates, never a particle in its own list (a
+// rebuild queries the grid before the particle re-enters it), and every pair that touches now
+// in both lists.
+TEST(Engine, ListsStaySymmetricWithoutSelfAndHoldEveryTouchingPair) {
+  for (const double rate : {0.0, 1.0}) {
+    Rng rng(16);
+    const Box box = test::cubic_box(4 * 125, 0.50, rate);
+    auto p = test::fcc(box, 5, rng);
+    test::thermalise(box, p, 1.0, rng);
+    Simulation sim(box, p, DynamicsParams{.restitution = 0.8});
+    sim.set_sample_interval(0.05);
+    for (int round = 0; round < 4; ++round) {
+      sim.run(StopCondition{.collisions = 5000});  // stops right after a collision: a touching pair
+      const NeighbourTable& nl = sim.neighbour_lists();
+      const auto n = static_cast<std::uint32_t>(sim.size());
+      std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t* b = nl.block(i);
+        for (std::uint32_t k = 1; k <= nl.count(i); ++k) {
+          ASSERT_NE(b[k], i) << "particle " << i << " lists itself";
+          ASSERT_TRUE(listed.emplace(i, b[k]).second) << "pair " << i << "," << b[k] << " listed twice";
+        }
+      }
+      for (const auto& [i, j] : listed) ASSERT_TRUE(listed.count({j, i})) << "asymmetric pair " << i << "," << j;
+      const auto& q = sim.particles();
+      std::size_t touching = 0;
+      for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t j = i + 1; j < n; ++j) {
+          double dx = q[i].x - q[j].x, dy = q[i].y - q[j].y, dz = q[i].z - q[j].z;
+          const double sz = std::round(dz / box.L[2]);
+          dz -= sz * box.L[2];
+          dx -= sz * sim.delta();
+          dx -= box.L[0] * std::round(dx / box.L[0]);
+          dy -= box.L[1] * std::round(dy / box.L[1]);
+          if (dx * dx + dy * dy + dz * dz < 1.0 + 1e-9) {
+            ++touching;
+            EXPECT_TRUE(listed.count({i, j})) << "touching pair " << i << "," << j << " not listed";
+          }
+        }
+      EXPECT_GE(touching, 1u);
+    }
+    EXPECT_GT(sim.counts().list_rebuilds, 2000u);
+    if (rate != 0.0) EXPECT_GT(sim.counts().list_expiries, 100u);
+  }
 }
 
 TEST(Engine, TuningChangesNothingButRoundOff) {

@@ -270,7 +270,6 @@ std::uint32_t Simulation::collect_neighbours(std::uint32_t i) {
   const Centre& a = centre_[i];
   ListFrame f{a.xr, static_cast<double>(a.y), static_cast<double>(a.z), box_.L[0], box_.L[1], box_.L[2],
               inv_l_[0], inv_l_[1], inv_l_[2], range2_};
-  f.self = i;
   if (!sheared) return filter_candidates<false>(f, centre_.data(), tag_.data(), buf, nc, buf);
   f.rate = box_.shear_rate;
   f.d0 = le_.unwrapped(0.0);
@@ -444,8 +443,10 @@ void Simulation::rebuild_list(std::uint32_t i) {
   double x, y, z;
   const std::uint32_t cell = centre_cell(i, x, y, z);
   a.cell = (a.cell & ~kCellMask) | cell;
-  grid_.insert(cell, i);
+  // The query before i re-enters the grid: i is not among its own candidates. (Inserted after,
+  // i ends its cell's members either way, so every other query sees the same order.)
   const std::uint32_t n = collect_neighbours(i);
+  grid_.insert(cell, i);
   // Leave the lists of the old neighbours.
   {
     const std::uint32_t* blk = nl_.block(i);

@@ -39,7 +39,6 @@ struct ListFrame {
   double rate = 0, d0 = 0, now = 0, frame_time = 0, frame_period = 0;
   int frame_lives = 0;
   std::uint32_t frame_index = 0;
-  std::uint32_t self = 0;         // the rebuilt particle (never its own neighbour)
   // Sheared, SSE2 filter: list_expiry of every frame tag (fill_expiry_table; the frame clock above
   // fixes it, so it is made once per frame, not per candidate).
   const double* expiry_of_tag = nullptr;
@@ -91,8 +90,10 @@ inline bool in_range_sheared(const ListFrame& f, const ListCentre& b, std::uint8
   dx -= f.lx * round_nearest(dx * f.ilx);
   const double expiry = list_expiry(f.frame_time, f.frame_period, f.frame_lives, f.frame_index, tag);
   const double dx1 = dx + u * (expiry - f.now);
-  const double ax = std::abs(dx), ax1 = std::abs(dx1);
-  const double mx = dx * dx1 > 0.0 ? (ax1 < ax ? ax1 : ax) : 0.0;
+  // The distance of [lo, hi] from 0; its sign when 0 is irrelevant (it is squared).
+  const double lo = dx1 < dx ? dx1 : dx, hi = dx1 > dx ? dx1 : dx;
+  const double m0 = -hi > lo ? -hi : lo;
+  const double mx = m0 > 0.0 ? m0 : 0.0;
   return mx * mx + dy * dy + dz * dz < f.range2;
 }
 
@@ -106,7 +107,8 @@ inline bool in_range(const ListFrame& f, const ListCentre* cs, const std::uint8_
 }  // namespace detail
 
 // Keeps the candidates cand[0, nc) within range (Sheared: over their list lives; see above),
-// in their order, at out[0, n) and returns n. out may be cand (the kept never overtake the read).
+// in their order, at out[0, n) and returns n. The rebuilt particle itself passes if it is a
+// candidate: a rebuild queries the grid before it re-enters it (one test fewer per candidate). out may be cand (the kept never overtake the read).
 // `tags` (the candidates' frame tags) is read only when Sheared.
 template <bool Sheared>
 inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
@@ -115,7 +117,7 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
   std::size_t k = 0;
 #if defined(__SSE2__)
   const __m128d magic = _mm_set1_pd(6755399441055744.0), zero = _mm_setzero_pd();
-  const __m128d absmask = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  const __m128d sign = _mm_set1_pd(-0.0);
   const __m128d ax_ = _mm_set1_pd(f.xr), ay_ = _mm_set1_pd(f.y), az_ = _mm_set1_pd(f.z);
   const __m128d lx = _mm_set1_pd(f.lx), ly = _mm_set1_pd(f.ly), lz = _mm_set1_pd(f.lz);
   const __m128d ilx = _mm_set1_pd(f.ilx), ily = _mm_set1_pd(f.ily), ilz = _mm_set1_pd(f.ilz);
@@ -146,10 +148,8 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
       dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
       const __m128d expiry = _mm_set_pd(f.expiry_of_tag[tags[j1]], f.expiry_of_tag[tags[j0]]);
       const __m128d dx1 = _mm_add_pd(dx, _mm_mul_pd(u, _mm_sub_pd(expiry, now)));
-      const __m128d ax = _mm_and_pd(dx, absmask), ax1 = _mm_and_pd(dx1, absmask);
-      const __m128d nearer = _mm_cmplt_pd(ax1, ax);
-      const __m128d mx = _mm_and_pd(_mm_cmpgt_pd(_mm_mul_pd(dx, dx1), zero),
-                                    _mm_or_pd(_mm_and_pd(nearer, ax1), _mm_andnot_pd(nearer, ax)));
+      const __m128d lo = _mm_min_pd(dx, dx1), hi = _mm_max_pd(dx, dx1);
+      const __m128d mx = _mm_max_pd(_mm_max_pd(lo, _mm_xor_pd(hi, sign)), zero);
       d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(mx, mx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
     } else {
       dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
@@ -159,15 +159,15 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
     }
     const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, r2)));
     out[n] = j0;
-    n += (bits & 1u) & static_cast<std::uint32_t>(j0 != f.self);
+    n += bits & 1u;
     out[n] = j1;
-    n += (bits >> 1) & static_cast<std::uint32_t>(j1 != f.self);
+    n += bits >> 1;
   }
 #endif
   for (; k < nc; ++k) {
     const std::uint32_t j = cand[k];
     out[n] = j;
-    n += static_cast<std::uint32_t>(detail::in_range<Sheared>(f, cs, tags, j)) & static_cast<std::uint32_t>(j != f.self);
+    n += static_cast<std::uint32_t>(detail::in_range<Sheared>(f, cs, tags, j));
   }
   return n;
 }
@@ -179,7 +179,7 @@ inline std::uint32_t filter_candidates_scalar(const ListFrame& f, const ListCent
   std::uint32_t n = 0;
   for (std::size_t k = 0; k < nc; ++k) {
     const std::uint32_t j = cand[k];
-    if (detail::in_range<Sheared>(f, cs, tags, j) && j != f.self) out[n++] = j;
+    if (detail::in_range<Sheared>(f, cs, tags, j)) out[n++] = j;
   }
   return n;
 }

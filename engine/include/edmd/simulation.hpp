@@ -197,7 +197,8 @@ class Simulation {
   // Canonical sheared-frame coordinates of i's centre at the frame time, and its grid cell.
   std::uint32_t centre_cell(std::uint32_t i, double& x, double& y, double& z) const noexcept;
   // The particles whose centres come within the list range of i's centre (in place) before
-  // their lists expire: returns their number, ids in scratch_[0, n).
+  // their lists expire: returns their number, ids in scratch_[0, n); i itself among them if it
+  // is in the grid.
   std::uint32_t collect_neighbours(std::uint32_t i);
   // Absolute time of i's shell exit or list expiry (i advanced).
   double shell_time(std::uint32_t i) const noexcept;
