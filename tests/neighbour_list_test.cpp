@@ -207,7 +207,7 @@ void check_list_filter(bool sheared) {
   Rng rng(sheared ? 31 : 32);
   const Box box{{20.0, 10.0, 40.0}, sheared ? 1.0 : 0.0};
   const double lx = box.L[0], ly = box.L[1], lz = box.L[2], range = 1.6, range2 = range * range;
-  std::size_t hits = 0, edge = 0, crossings = 0;
+  std::size_t hits = 0, edge = 0, crossings = 0, through = 0;
   for (int t = 0; t < 3000; ++t) {
     const double now = 2.0 * rng.uniform(), d0 = sheared ? 20.0 * rng.uniform() : 0.0;
     const double rate = box.shear_rate, delta = d0 + rate * lz * now;  // unwrapped offset now
@@ -229,18 +229,26 @@ void check_list_filter(bool sheared) {
     std::vector<std::uint8_t> tags(nc + 1);
     // Centre 0 is the rebuilt one (not among the candidates: a rebuild queries the grid before
     // the particle re-enters it).
-    auto place = [&](double x, double y, double z, ListCentre& c) {
+    auto place = [&](double x, double y, double z, ListCentre& c, bool may_stray = false) {
       // Into the primary box as the engine keeps centres: z in [-Lz/2, Lz/2) with the
       // Lees–Edwards shift, y periodic, then xr = x - gammadot z now.
       while (z >= 0.5 * lz) z -= lz, x -= delta;
       while (z < -0.5 * lz) z += lz, x += delta;
+      // Or up to a skin (0.3) beyond a z boundary, as the centre of a particle that strayed
+      // through it and was wrapped by a sample.
+      if (may_stray && rng.uniform() < 0.5) {
+        if (z > 0.5 * lz - 0.3) z -= lz, x -= delta;
+        else if (z < -0.5 * lz + 0.3) z += lz, x += delta;
+      }
       y -= ly * std::floor(y / ly);
       x -= lx * std::floor(x / lx);
       c.y = static_cast<float>(y);
       c.z = static_cast<float>(z);
       c.xr = x - rate * static_cast<double>(c.z) * now;
     };
-    const double ax = lx * rng.uniform(), ay = ly * rng.uniform(), az = lz * (rng.uniform() - 0.5);
+    // A third of the queries within 3 sigma of a z boundary.
+    const double zb = rng.uniform() < 0.5 ? 0.5 * lz - 3.0 * rng.uniform() : -0.5 * lz + 3.0 * rng.uniform();
+    const double ax = lx * rng.uniform(), ay = ly * rng.uniform(), az = rng.uniform() < 0.33 ? zb : lz * (rng.uniform() - 0.5);
     place(ax, ay, az, cs[0]);
     f.xr = cs[0].xr;
     f.y = cs[0].y;
@@ -250,7 +258,7 @@ void check_list_filter(bool sheared) {
       const double r = 3.0 * std::cbrt(rng.uniform());
       double u[3] = {rng.normal(), rng.normal(), rng.normal()};
       const double un = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-      place(ax + r * u[0] / un, ay + r * u[1] / un, az + r * u[2] / un, cs[k]);
+      place(ax + r * u[0] / un, ay + r * u[1] / un, az + r * u[2] / un, cs[k], true);
       tags[k] = static_cast<std::uint8_t>(f.frame_index - static_cast<std::uint32_t>(rng.uniform() * 6) + 1u);
     }
     for (std::uint32_t k = 0; k < nc; ++k) cand[k] = 1 + static_cast<std::uint32_t>(rng.uniform() * nc);
@@ -271,6 +279,7 @@ void check_list_filter(bool sheared) {
       const double t1 = sheared ? f.frame_time + (f.frame_lives - age) * f.frame_period : now;
       double best = 1e300;
       bool best_crosses = false;
+      int best_mz = 0;
       for (int mz = -1; mz <= 1; ++mz)
         for (int my = -1; my <= 1; ++my)
           for (int mx = -7; mx <= 7; ++mx) {  // |delta| < 100 here
@@ -284,6 +293,7 @@ void check_list_filter(bool sheared) {
             if (d2 < best) {
               best = d2;
               best_crosses = xa * xb <= 0.0 && xa != xb;
+              best_mz = mz;
             }
           }
       if (std::abs(best - range2) < 1e-9) {
@@ -292,11 +302,13 @@ void check_list_filter(bool sheared) {
       }
       EXPECT_EQ(kept.count(j) == 1, best < range2) << "candidate " << j << " at squared distance " << best;
       if (best < range2 && best_crosses) ++crossings;  // kept only because dx changes sign
+      if (best < range2 && best_mz != 0) ++through;    // a neighbour through the z boundary
     }
   }
   // The inputs exercise both outcomes (and, sheared, hits whose dx changes sign in the window).
   EXPECT_GT(hits, 10000u);
   if (sheared) EXPECT_GT(crossings, 1000u);
+  EXPECT_GT(through, 500u);
   EXPECT_LT(edge, 10u);
 }
 

@@ -106,16 +106,17 @@ inline bool in_range(const ListFrame& f, const ListCentre* cs, const std::uint8_
 }
 }  // namespace detail
 
-// Keeps the candidates cand[0, nc) within range (Sheared: over their list lives; see above),
-// in their order, at out[0, n) and returns n. The rebuilt particle itself passes if it is a
-// candidate: a rebuild queries the grid before it re-enters it (one test fewer per candidate). out may be cand (the kept never overtake the read).
-// `tags` (the candidates' frame tags) is read only when Sheared.
-template <bool Sheared>
-inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
-                                       const std::uint32_t* cand, std::size_t nc, std::uint32_t* out) noexcept {
-  std::uint32_t n = 0;
-  std::size_t k = 0;
+namespace detail {
 #if defined(__SSE2__)
+// The SSE2 test of filter_candidates on pairs of candidates from cand[k]; advances k, returns the
+// new n. ZImage = false: no candidate within range lies across the z boundary (the caller's
+// proof), so the z image is not looked for: a candidate with a nonzero image there is beyond the
+// range in both forms, and the others see the same operations (up to the sign of a zero that is
+// squared).
+template <bool Sheared, bool ZImage>
+inline std::uint32_t filter_pairs(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
+                                  const std::uint32_t* cand, std::size_t nc, std::uint32_t* out, std::size_t& k,
+                                  std::uint32_t n) noexcept {
   const __m128d magic = _mm_set1_pd(6755399441055744.0), zero = _mm_setzero_pd();
   const __m128d sign = _mm_set1_pd(-0.0);
   const __m128d ax_ = _mm_set1_pd(f.xr), ay_ = _mm_set1_pd(f.y), az_ = _mm_set1_pd(f.z);
@@ -140,11 +141,15 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
     __m128d dz = _mm_sub_pd(az_, _mm_cvtps_pd(_mm_movehl_ps(yyzz, yyzz)));
     __m128d d2;
     if constexpr (Sheared) {
-      const __m128d sz = rnd(_mm_mul_pd(dz, ilz));
-      dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
+      __m128d sz = zero;
+      if constexpr (ZImage) {
+        sz = rnd(_mm_mul_pd(dz, ilz));
+        dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
+      }
       dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
       const __m128d u = _mm_mul_pd(rate, dz);
-      dx = _mm_add_pd(_mm_sub_pd(dx, _mm_mul_pd(sz, d0)), _mm_mul_pd(u, now));
+      if constexpr (ZImage) dx = _mm_sub_pd(dx, _mm_mul_pd(sz, d0));
+      dx = _mm_add_pd(dx, _mm_mul_pd(u, now));
       dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
       const __m128d expiry = _mm_set_pd(f.expiry_of_tag[tags[j1]], f.expiry_of_tag[tags[j0]]);
       const __m128d dx1 = _mm_add_pd(dx, _mm_mul_pd(u, _mm_sub_pd(expiry, now)));
@@ -154,7 +159,7 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
     } else {
       dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
       dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
-      dz = _mm_sub_pd(dz, _mm_mul_pd(lz, rnd(_mm_mul_pd(dz, ilz))));
+      if constexpr (ZImage) dz = _mm_sub_pd(dz, _mm_mul_pd(lz, rnd(_mm_mul_pd(dz, ilz))));
       d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
     }
     const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, r2)));
@@ -163,6 +168,31 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
     out[n] = j1;
     n += bits >> 1;
   }
+  return n;
+}
+#endif
+}  // namespace detail
+
+// Keeps the candidates cand[0, nc) within range (Sheared: over their list lives; see above),
+// in their order, at out[0, n) and returns n. out may be cand (the kept never overtake the
+// read). `tags` (the candidates' frame tags) is read only when Sheared. The rebuilt particle
+// itself passes if it is a candidate: a rebuild queries the grid before the particle re-enters
+// it (one test fewer per candidate).
+template <bool Sheared>
+inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
+                                       const std::uint32_t* cand, std::size_t nc, std::uint32_t* out) noexcept {
+  std::uint32_t n = 0;
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  // The rebuilt centre lies in [-Lz/2, Lz/2], the others at most a skin (< range / 2) beyond it
+  // (a sample wraps a particle that strayed through the boundary, and its centre moves to the
+  // same image): a query farther than 1.5 ranges from both boundaries has no neighbour through
+  // them (through a boundary |dz| >= Lz/2 - |z| - skin > range), and the z image is not looked
+  // for (most rebuilds in a box 40 sigma tall).
+  if (std::abs(f.z) + 1.5 * std::sqrt(f.range2) < 0.5 * f.lz - 1e-3)
+    n = detail::filter_pairs<Sheared, false>(f, cs, tags, cand, nc, out, k, n);
+  else
+    n = detail::filter_pairs<Sheared, true>(f, cs, tags, cand, nc, out, k, n);
 #endif
   for (; k < nc; ++k) {
     const std::uint32_t j = cand[k];
