@@ -200,6 +200,56 @@ TEST(PairKernel, SameBitsAsThePairRule) {
   }
 }
 
+// Without a z image (a particle far from both z boundaries, pair_kernel.hpp): the same bits as
+// with it whenever no partner lies through a boundary, and a partner through it is missed (the
+// engine decides from the partners' extent in z; the test shows the image matters there).
+TEST(PairKernel, NoZImageGivesTheSameBitsForPartnersInsideTheBox) {
+  Rng rng(9);
+  const double lx = 9.0, ly = 7.0, lz = 11.0;
+  std::size_t met = 0, through = 0, differs = 0;
+  for (int t = 0; t < 20000; ++t) {
+    const auto m = 1 + static_cast<std::uint32_t>(rng.uniform() * 16);
+    alignas(64) double X[16], Y[16], Z[16], VX[16], VY[16], VZ[16], T0[16], T1[16];
+    // i anywhere in z: partners within 2.6 sigma, some through the boundary when i is near it.
+    const double xi = rng.uniform() * lx, yi = rng.uniform() * ly, zi = (rng.uniform() - 0.5) * lz;
+    const double vxi = rng.normal(), vyi = rng.normal(), vzi = rng.normal(), delta = 20 * rng.uniform();
+    bool crosses = false;
+    for (std::uint32_t k = 0; k < m; ++k) {
+      double u[3] = {rng.normal(), rng.normal(), rng.normal()};
+      const double r = (1.0 + 1.6 * rng.uniform()) / std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      X[k] = xi + r * u[0];
+      Y[k] = yi + r * u[1];
+      Z[k] = zi + r * u[2];
+      if (Z[k] >= 0.5 * lz) Z[k] -= lz, X[k] -= delta;  // stored in the box: through the boundary
+      if (Z[k] < -0.5 * lz) Z[k] += lz, X[k] += delta;
+      crosses = crosses || std::abs(zi - Z[k]) > 0.5 * lz;
+      VX[k] = rng.normal();
+      VY[k] = rng.normal();
+      VZ[k] = rng.normal();
+    }
+    const KernelFrame f{xi, yi, zi, vxi, vyi, vzi, lx, ly, lz, 1.0 / lx, 1.0 / ly, 1.0 / lz, delta, lz};
+    std::uint32_t a0 = 99, a1 = 99;
+    const double b0 = earliest_pair<true>(m, X, Y, Z, VX, VY, VZ, T0, f, a0);
+    const double b1 = earliest_pair<false>(m, X, Y, Z, VX, VY, VZ, T1, f, a1);
+    if (crosses) {
+      ++through;
+      bool same = true;
+      for (std::uint32_t k = 0; k < m; ++k) same = same && T0[k] == T1[k];
+      differs += same ? 0 : 1;
+      continue;
+    }
+    for (std::uint32_t k = 0; k < m; ++k) ASSERT_EQ(T0[k], T1[k]) << "lane " << k;
+    ASSERT_EQ(b0, b1);
+    if (b0 < kNever) {
+      ASSERT_EQ(a0, a1);
+      ++met;
+    }
+  }
+  EXPECT_GT(met, 5000u);
+  EXPECT_GT(through, 1000u);
+  EXPECT_GT(differs, 300u);  // the image matters for them
+}
+
 // The rebuild's range test (list_kernel.hpp): the SSE2 filter gives the scalar test's hits in
 // the same order (the engine's trajectory rests on it), and both agree with a direct evaluation
 // over all images and the whole validity window, away from the range's edge.

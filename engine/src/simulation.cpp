@@ -398,8 +398,11 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
     constexpr std::uint32_t kChunk = 16;
     alignas(64) double X[kChunk], Y[kChunk], Z[kChunk], VX[kChunk], VY[kChunk], VZ[kChunk], T[kChunk];
     const KernelFrame kern{xi, yi, zi, vxi, vyi, vzi, lx, ly, lz, ilx, ily, ilz, d, v};
+    // Below this |dz| the kernel's z image is 0 for certain (|dz / Lz| < 1/2 after rounding).
+    const double hz = 0.5 * lz * (1.0 - 1e-12);
     for (std::uint32_t base = 0; base < n; base += kChunk) {
       const std::uint32_t m = std::min(kChunk, n - base);
+      double zlo = zi, zhi = zi;
       for (std::uint32_t k = 0; k < m; ++k) {
         const Particle& b = p_[ids[base + k]];
         const double tb = now_ - b.t;
@@ -409,9 +412,15 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
         VX[k] = b.vx;
         VY[k] = b.vy;
         VZ[k] = b.vz;
+        zlo = std::min(zlo, Z[k]);
+        zhi = std::max(zhi, Z[k]);
       }
+      // Most particles have no partner through a z boundary: the kernel then skips the z image
+      // (a fifth of its work). Decided from the partners' extent in z, exactly: rounding is
+      // monotone, so every zi - Z[k] lies between zi - zhi and zi - zlo.
       std::uint32_t at;
-      const double ta = earliest_pair(m, X, Y, Z, VX, VY, VZ, T, kern, at);
+      const double ta = zhi - zi < hz && zi - zlo < hz ? earliest_pair<false>(m, X, Y, Z, VX, VY, VZ, T, kern, at)
+                                                       : earliest_pair<true>(m, X, Y, Z, VX, VY, VZ, T, kern, at);
       offer(ta, base + at);
     }
   }

@@ -32,7 +32,11 @@ struct KernelFrame {
 // half the partners recede: a coin toss for a branch predictor). Two lanes per SSE2 instruction
 // (the x86-64 baseline); the scalar version is the same arithmetic in the same order, so both
 // give the same bits. Lanes past m are computed on padding and ignored by the caller.
+// ZImage = false: no partner lies through the z boundary (the caller's proof: every
+// |z - Z[k]| < Lz/2), so its image is not looked for; with a zero image both forms perform the
+// same operations on the same values (up to the sign of a zero, which no result depends on).
 // cppcheck-suppress constParameter ; the SSE2 path writes the padding lane of X..VZ
+template <bool ZImage = true>
 inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f) noexcept {
 #if defined(__SSE2__)
@@ -59,10 +63,12 @@ inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, do
     __m128d dvx = _mm_sub_pd(vxi, _mm_load_pd(VX + k));
     const __m128d dvy = _mm_sub_pd(vyi, _mm_load_pd(VY + k));
     const __m128d dvz = _mm_sub_pd(vzi, _mm_load_pd(VZ + k));
-    const __m128d sz = rnd(_mm_mul_pd(dz, ilz));
-    dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
-    dx = _mm_sub_pd(dx, _mm_mul_pd(sz, dl));
-    dvx = _mm_sub_pd(dvx, _mm_mul_pd(sz, vl));
+    if constexpr (ZImage) {
+      const __m128d sz = rnd(_mm_mul_pd(dz, ilz));
+      dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
+      dx = _mm_sub_pd(dx, _mm_mul_pd(sz, dl));
+      dvx = _mm_sub_pd(dvx, _mm_mul_pd(sz, vl));
+    }
     dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
     dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
     const __m128d bb = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dvx), _mm_mul_pd(dy, dvy)), _mm_mul_pd(dz, dvz));
@@ -81,10 +87,12 @@ inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, do
     double dx = f.x - X[k], dy = f.y - Y[k], dz = f.z - Z[k];
     double dvx = f.vx - VX[k];
     const double dvy = f.vy - VY[k], dvz = f.vz - VZ[k];
-    const double sz = round_nearest(dz * f.ilz);
-    dz -= sz * f.lz;
-    dx -= sz * f.delta;
-    dvx -= sz * f.v;
+    if constexpr (ZImage) {
+      const double sz = round_nearest(dz * f.ilz);
+      dz -= sz * f.lz;
+      dx -= sz * f.delta;
+      dvx -= sz * f.v;
+    }
     dx -= f.lx * round_nearest(dx * f.ilx);
     dy -= f.ly * round_nearest(dy * f.ily);
     const double bb = dx * dvx + dy * dvy + dz * dvz;
@@ -126,10 +134,11 @@ inline double first_min(const double* T, std::uint32_t m, std::uint32_t& at) noe
 }
 
 // Partners 0 .. m-1 (1 <= m, arrays of even capacity >= m + (m & 1)): the earliest time and
-// the first index holding it (kNever if none meets).
+// the first index holding it (kNever if none meets). ZImage as for pair_times_unit.
+template <bool ZImage = true>
 inline double earliest_pair(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f, std::uint32_t& at) noexcept {
-  pair_times_unit(m, X, Y, Z, VX, VY, VZ, T, f);
+  pair_times_unit<ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
   return first_min(T, m, at);
 }
 
