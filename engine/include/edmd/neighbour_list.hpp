@@ -305,6 +305,11 @@ std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& o
   if (ly1 - ly0 >= n_[1]) ly1 = ly0 + n_[1] - 1;  // every row once
   const int row0 = wrap(ly0, n_[1]);
   const int nrows = ly1 - ly0 + 1;
+  // Locals: the stores of ids (uint32) may alias the int and uint32 members for the compiler,
+  // which would reload them for every cell.
+  const int nx = n_[0], ny = n_[1];
+  std::uint32_t* o = out.data();
+  std::size_t cap = out.size();
   for (int lz = lz0; lz <= lz1; ++lz) {
     const int layer = wrap(lz, n_[2]);
     const int m = (lz - layer) / n_[2];  // image index: +1 = the image above
@@ -321,20 +326,23 @@ std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& o
     int lx1 = static_cast<int>(std::floor((xoff + q.r + mhi) * inv_w_[0]));
     if (lx1 - lx0 >= n_[0]) lx1 = lx0 + n_[0] - 1;
     const int col0 = wrap(lx0, n_[0]), ncols = lx1 - lx0 + 1;
-    const auto plane = static_cast<std::uint32_t>(n_[0] * n_[1] * layer);
+    const auto plane = static_cast<std::uint32_t>(nx * ny * layer);
     int row = row0;
     for (int r = 0; r < nrows; ++r) {
-      const std::uint32_t base = plane + static_cast<std::uint32_t>(n_[0] * row);
+      const std::uint32_t base = plane + static_cast<std::uint32_t>(nx * row);
       int col = col0;
       for (int c = 0; c < ncols; ++c) {
         const std::uint32_t cell = base + static_cast<std::uint32_t>(col);
         constexpr std::size_t kRoom = std::size_t{2} * Per;  // what copy_members may write past the count
-        if (n + count(cell) + kRoom > out.size()) [[unlikely]]
+        if (n + count(cell) + kRoom > cap) [[unlikely]] {
           out.resize(2 * (n + count(cell) + kRoom));
-        n += copy_members<Per>(cell, out.data() + n);
-        if (++col == n_[0]) col = 0;
+          o = out.data();
+          cap = out.size();
+        }
+        n += copy_members<Per>(cell, o + n);
+        if (++col == nx) col = 0;
       }
-      if (++row == n_[1]) row = 0;
+      if (++row == ny) row = 0;
     }
   }
   return n;
