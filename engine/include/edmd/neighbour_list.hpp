@@ -31,6 +31,10 @@
 
 #include "edmd/lees_edwards.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace edmd {
 
 namespace ckpt {
@@ -107,7 +111,16 @@ class NeighbourTable {
     std::uint32_t k;
     if (n <= 16) {
       std::uint32_t bits = 0;
+#if defined(__SSE2__)
+      // Four entries per compare (the scalar form took four instructions per entry).
+      const __m128i key = _mm_set1_epi32(static_cast<int>(j));
+      for (std::uint32_t q = 0; q < 16; q += 4) {
+        const __m128i e = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 1 + q));
+        bits |= static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(e, key)))) << q;
+      }
+#else
       for (std::uint32_t q = 0; q < 16; ++q) bits |= static_cast<std::uint32_t>(b[1 + q] == j) << q;
+#endif
       bits &= (1u << n) - 1u;
       if (bits == 0) return;
       k = 1 + static_cast<std::uint32_t>(__builtin_ctz(bits));
