@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <new>
 #include <string>
@@ -115,7 +116,8 @@ class NeighbourTable {
       // Four entries per compare (the scalar form took four instructions per entry).
       const __m128i key = _mm_set1_epi32(static_cast<int>(j));
       for (std::uint32_t q = 0; q < 16; q += 4) {
-        const __m128i e = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 1 + q));
+        __m128i e;
+        std::memcpy(&e, b + 1 + q, sizeof e);  // an unaligned load
         bits |= static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(e, key)))) << q;
       }
 #else

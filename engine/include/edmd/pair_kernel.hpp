@@ -35,8 +35,8 @@ struct KernelFrame {
 // ZImage = false: no partner lies through the z boundary (the caller's proof: every
 // |z - Z[k]| < Lz/2), so its image is not looked for; with a zero image both forms perform the
 // same operations on the same values (up to the sign of a zero, which no result depends on).
-// cppcheck-suppress constParameter ; the SSE2 path writes the padding lane of X..VZ
 template <bool ZImage = true>
+// cppcheck-suppress constParameter ; the SSE2 path writes the padding lane of X..VZ
 inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f) noexcept {
 #if defined(__SSE2__)
