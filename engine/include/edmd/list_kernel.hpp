@@ -189,7 +189,8 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
   // same image): a query farther than 1.5 ranges from both boundaries has no neighbour through
   // them (through a boundary |dz| >= Lz/2 - |z| - skin > range), and the z image is not looked
   // for (most rebuilds in a box 40 sigma tall).
-  if (std::abs(f.z) + 1.5 * std::sqrt(f.range2) < 0.5 * f.lz - 1e-3)
+  const double room = 0.5 * f.lz - 1e-3 - std::abs(f.z);  // compared squared: no root per rebuild
+  if (room > 0.0 && room * room > 2.25 * f.range2)
     n = detail::filter_pairs<Sheared, false>(f, cs, tags, cand, nc, out, k, n);
   else
     n = detail::filter_pairs<Sheared, true>(f, cs, tags, cand, nc, out, k, n);
