@@ -53,7 +53,9 @@
 #include "edmd/observers/registry.hpp"
 #include "edmd/observers/scalars.hpp"
 #include "edmd/prepare.hpp"
+#include "edmd/isa_dispatch.hpp"
 #include "edmd/simulation.hpp"
+#include "edmd/version.hpp"
 #include "test_configs.hpp"
 
 using namespace edmd;
@@ -401,6 +403,11 @@ void scaling(std::size_t nmax, double cpp) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(EDMD_DISPATCH_TO)
+  // As `edmd` does: the x86-64-v4 build where the CPU has it (EDMD_ISA=x86-64 measures the baseline).
+  edmd::exec_isa_variant(argv, EDMD_DISPATCH_TO, "edmd_bench");
+#endif
+  fmt::print("edmd_bench: engine {} built for {}\n", edmd::git_version(), edmd::isa_level());
   int repeat = 3;
   double cpp = 50.0, scaling_cpp = 10.0;
   bool run_workload = true, run_scaling = false, run_observers = false;

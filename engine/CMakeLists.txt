@@ -1,7 +1,7 @@
 # The engine library (all physics, I/O and theory) and the `edmd` command line.
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
-add_library(edmd_lib
+set(EDMD_LIB_SOURCES
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   src/theory.cpp
   src/theory_table.cpp
@@ -26,23 +26,62 @@ add_library(edmd_lib
   src/observers/profile.cpp
   src/export.cpp
 )
+
+# The engine library, built once for the x86-64 baseline (any x86-64 CPU) and, optionally, again
+# for a newer instruction-set level (`isa` empty: the baseline). -ffp-contract=off: no fused
+# multiply-adds, so every build performs the same IEEE operations and gives the same bits (a
+# run is fixed by its parameters and seed, on any CPU).
+function(edmd_engine_library name isa)
+  add_library(${name} ${EDMD_LIB_SOURCES})
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_include_directories(${name} PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen PRIVATE hdf5::hdf5 fmt::fmt)
+  target_compile_definitions(${name} PRIVATE ${HDF5_DEFINITIONS} EDMD_ISA_NAME="$<IF:$<BOOL:${isa}>,${isa},x86-64>")
+  target_compile_options(${name} PRIVATE
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off>)
+  if(isa)
+    target_compile_options(${name} PUBLIC ${EDMD_ISA_FLAGS})
+  endif()
+endfunction()
+
+edmd_engine_library(edmd_lib "")
 add_library(edmd::edmd ALIAS edmd_lib)
 set_target_properties(edmd_lib PROPERTIES OUTPUT_NAME edmd)
-target_compile_features(edmd_lib PUBLIC cxx_std_20)
-target_include_directories(edmd_lib PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_include_directories(edmd_lib PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(edmd_lib PUBLIC Eigen3::Eigen PRIVATE hdf5::hdf5 fmt::fmt)
-target_compile_definitions(edmd_lib PRIVATE ${HDF5_DEFINITIONS})
-target_compile_options(edmd_lib PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+
+# The x86-64-v4 build (AVX-512; PREFETCHW, which every AVX-512 CPU has): `edmd` runs it in its
+# place on a CPU that supports it (include/edmd/isa_dispatch.hpp), 5-7% faster per collision on
+# the benchmark machine (README, Speed), with the same results bit for bit (tests/isa_variant_test.sh).
+include(CheckCXXCompilerFlag)
+set(EDMD_ISA_FLAGS -march=x86-64-v4 -mprfchw)
+set(EDMD_ISA_POSSIBLE OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  check_cxx_compiler_flag("-march=x86-64-v4 -mprfchw" EDMD_HAVE_V4_FLAG)
+  set(EDMD_ISA_POSSIBLE ${EDMD_HAVE_V4_FLAG})
+endif()
+option(EDMD_ISA_VARIANT "also build edmd for x86-64-v4 (AVX-512), run in its place on CPUs that have it" ${EDMD_ISA_POSSIBLE})
+if(EDMD_ISA_VARIANT AND NOT EDMD_ISA_POSSIBLE)
+  message(FATAL_ERROR "EDMD_ISA_VARIANT needs an x86-64 GCC or Clang that accepts -march=x86-64-v4")
+endif()
+if(EDMD_ISA_VARIANT)
+  edmd_engine_library(edmd_lib_v4 "x86-64-v4")
+  set_target_properties(edmd_lib_v4 PROPERTIES OUTPUT_NAME edmd-x86-64-v4)
+  add_executable(edmd-x86-64-v4 app/main.cpp)
+  target_link_libraries(edmd-x86-64-v4 PRIVATE edmd_lib_v4 CLI11::CLI11 fmt::fmt)
+  target_compile_options(edmd-x86-64-v4 PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -ffp-contract=off>)
+endif()
 
 add_executable(edmd
   app/main.cpp
 )
 target_link_libraries(edmd PRIVATE edmd::edmd CLI11::CLI11 fmt::fmt)
-target_compile_options(edmd PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+target_compile_options(edmd PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -ffp-contract=off>)
+if(EDMD_ISA_VARIANT)
+  target_compile_definitions(edmd PRIVATE EDMD_DISPATCH_TO="edmd-x86-64-v4")
+  add_dependencies(edmd edmd-x86-64-v4)  # building edmd builds what it runs in its place
+endif()
 
 # Installation: library, headers, CLI and a CMake package, so that another project can
 #   find_package(edmd REQUIRED)   target_link_libraries(x PRIVATE edmd::edmd)
@@ -54,6 +93,9 @@ install(TARGETS edmd_lib edmd EXPORT edmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(EDMD_ISA_VARIANT)
+  install(TARGETS edmd-x86-64-v4 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})  # next to edmd: found there
+endif()
 install(DIRECTORY include/edmd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT edmdTargets NAMESPACE edmd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/edmd)
 configure_package_config_file(edmdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/edmdConfig.cmake

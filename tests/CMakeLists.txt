@@ -40,3 +40,11 @@ edmd_add_test(checkpoint_test)
 # determinism across concurrent jobs. Needs h5diff (hdf5-tools).
 add_test(NAME checkpoint_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_restart_test.sh $<TARGET_FILE:edmd>)
 set_tests_properties(checkpoint_restart PROPERTIES LABELS reliability TIMEOUT 600)
+
+# The x86-64-v4 build of the engine gives the baseline's bits (no fused multiply-adds; the same
+# runs, the same files) and `edmd` runs it where the CPU can. Needs objdump, h5diff, h5dump.
+if(EDMD_ISA_VARIANT)
+  add_test(NAME isa_variant COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/isa_variant_test.sh
+           $<TARGET_FILE:edmd> $<TARGET_FILE:edmd-x86-64-v4>)
+  set_tests_properties(isa_variant PROPERTIES LABELS reliability TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

@@ -18,6 +18,7 @@
 #include "edmd/export.hpp"
 #include "edmd/observers/registry.hpp"
 #include "edmd/h5md_reader.hpp"
+#include "edmd/isa_dispatch.hpp"
 #include "edmd/run.hpp"
 #include "edmd/theory_table.hpp"
 #include "edmd/version.hpp"
@@ -107,10 +108,10 @@ int cmd_theory_from(const std::vector<std::string>& files) {
 
 int cli_main(int argc, char** argv) {
   CLI::App app{fmt::format(
-      "edmd {} ({}): event-driven MD of smooth inelastic hard spheres under Lees-Edwards shear.\n"
+      "edmd {} ({}, {}): event-driven MD of smooth inelastic hard spheres under Lees-Edwards shear.\n"
       "Reduced units: sphere diameter sigma = 1, mass m = 1, shear rate gammadot = 1 (time in 1/gammadot);\n"
       "unsheared runs measure time in sigma sqrt(m/T0) with T0 the initial temperature.",
-      edmd::project_version(), edmd::git_version())};
+      edmd::project_version(), edmd::git_version(), edmd::isa_level())};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(edmd::git_version()));
 
@@ -288,6 +289,9 @@ int cli_main(int argc, char** argv) {
 // Anything the command line itself throws outside its handlers (setting up the parser, a bad
 // allocation) is reported like every other error instead of terminating the process.
 int main(int argc, char** argv) {
+#if defined(EDMD_DISPATCH_TO)
+  edmd::exec_isa_variant(argv, EDMD_DISPATCH_TO, "edmd");  // the faster build of this engine, if it can run
+#endif
   try {
     return cli_main(argc, argv);
   } catch (const std::exception& e) {

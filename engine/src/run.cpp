@@ -617,6 +617,7 @@ RunOutcome execute_run(const RunParams& p) {
     w.set_attr(par, "observer_params", opts);
   }
   w.set_attr(par, "git_version", std::string(git_version()));
+  w.set_attr(par, "engine_isa", std::string(isa_level()));  // which build ran it (all give the same bits)
   w.set_attr(par, "command_line", p.command_line);
   w.set_attr(par, "units", std::string("reduced: sigma = m = 1; time in 1/gammadot (sheared) or sigma sqrt(m/T0) (unsheared)"));
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
@@ -34,7 +33,9 @@ void ProfileObserver::add_snapshot(std::span<const Particle> p) {
   const double lz = box.L[2], z0 = -0.5 * lz;
   const auto ns = static_cast<int>(p_.slabs);
   const double inv_w = static_cast<double>(ns) / lz;
-  std::complex<double> rho[kModes], u[kModes];
+  // Fourier sums in real arithmetic: std::complex products invite the vectoriser to fuse
+  // multiply-adds (vfmaddsub) even under -ffp-contract=off, and every build must give the same bits.
+  double rho_re[kModes] = {}, rho_im[kModes] = {}, u_re[kModes] = {}, u_im[kModes] = {};
   const double k1 = 2.0 * std::numbers::pi / lz;
   for (const Particle& a : p) {
     const double cx = peculiar_vx(box, a);
@@ -46,20 +47,24 @@ void ProfileObserver::add_snapshot(std::span<const Particle> p) {
     row[kSumCz] += a.vz;
     row[kSumC2] += cx * cx + a.vy * a.vy + a.vz * a.vz;
     row[kSumZ] += a.z;
-    const std::complex<double> e1 = std::polar(1.0, k1 * a.z);
-    std::complex<double> e = e1;
+    const double c1 = std::cos(k1 * a.z), s1 = std::sin(k1 * a.z);
+    double er = c1, ei = s1;  // exp(i (m + 1) k1 z)
     for (int m = 0; m < kModes; ++m) {
-      rho[m] += e;
-      u[m] += cx * e;
-      e *= e1;
+      rho_re[m] += er;
+      rho_im[m] += ei;
+      u_re[m] += cx * er;
+      u_im[m] += cx * ei;
+      const double nr = er * c1 - ei * s1, ni = er * s1 + ei * c1;
+      er = nr;
+      ei = ni;
     }
   }
   const auto n = static_cast<double>(p.size());
   sums_[kSnapshots] += 1.0;
   count_sample();
   for (int m = 0; m < kModes; ++m) {
-    sums_[kModeRho + m] += std::norm(rho[m]) / (n * n);
-    sums_[kModeU + m] += std::norm(u[m]) / (n * n);
+    sums_[kModeRho + m] += (rho_re[m] * rho_re[m] + rho_im[m] * rho_im[m]) / (n * n);
+    sums_[kModeU + m] += (u_re[m] * u_re[m] + u_im[m] * u_im[m]) / (n * n);
   }
 }
 
