@@ -1,15 +1,14 @@
-# Whole-run benchmark: collisions/s, events per collision by type, memory, N scaling.
-add_executable(edmd_bench edmd_bench.cpp)
-target_link_libraries(edmd_bench PRIVATE edmd::edmd fmt::fmt)
-# The start configurations are the tests' (tests/test_configs.hpp).
-target_include_directories(edmd_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_options(edmd_bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# Whole-run benchmark: collisions/s, events per collision by type, memory, N scaling; also on the
+# x86-64-v4 engine, which edmd_bench runs in its place where the CPU can (as edmd does).
+function(edmd_whole_run_bench name lib)
+  add_executable(${name} edmd_bench.cpp)
+  target_link_libraries(${name} PRIVATE ${lib} fmt::fmt)
+  # The start configurations are the tests' (tests/test_configs.hpp).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endfunction()
+edmd_whole_run_bench(edmd_bench edmd::edmd)
 if(EDMD_ISA_VARIANT)
-  # The same benchmark on the x86-64-v4 engine; edmd_bench runs it in its place where the CPU can.
-  add_executable(edmd_bench-x86-64-v4 edmd_bench.cpp)
-  target_link_libraries(edmd_bench-x86-64-v4 PRIVATE edmd_lib_v4 fmt::fmt)
-  target_include_directories(edmd_bench-x86-64-v4 PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_options(edmd_bench-x86-64-v4 PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+  edmd_whole_run_bench(edmd_bench-x86-64-v4 edmd_lib_v4)
   target_compile_definitions(edmd_bench PRIVATE EDMD_DISPATCH_TO="edmd_bench-x86-64-v4")
   add_dependencies(edmd_bench edmd_bench-x86-64-v4)
 endif()

@@ -41,7 +41,9 @@ function(edmd_engine_library name isa)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen PRIVATE hdf5::hdf5 fmt::fmt)
   target_compile_definitions(${name} PRIVATE ${HDF5_DEFINITIONS} EDMD_ISA_NAME="$<IF:$<BOOL:${isa}>,${isa},x86-64>")
   target_compile_options(${name} PRIVATE
-    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off>)
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+  # PUBLIC: whatever links the engine (the CLI, tests, benchmarks) compiles its inline code alike.
+  target_compile_options(${name} PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
   if(isa)
     target_compile_options(${name} PUBLIC ${EDMD_ISA_FLAGS})
   endif()
@@ -68,17 +70,18 @@ endif()
 if(EDMD_ISA_VARIANT)
   edmd_engine_library(edmd_lib_v4 "x86-64-v4")
   set_target_properties(edmd_lib_v4 PROPERTIES OUTPUT_NAME edmd-x86-64-v4)
-  add_executable(edmd-x86-64-v4 app/main.cpp)
-  target_link_libraries(edmd-x86-64-v4 PRIVATE edmd_lib_v4 CLI11::CLI11 fmt::fmt)
-  target_compile_options(edmd-x86-64-v4 PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -ffp-contract=off>)
 endif()
 
-add_executable(edmd
-  app/main.cpp
-)
-target_link_libraries(edmd PRIVATE edmd::edmd CLI11::CLI11 fmt::fmt)
-target_compile_options(edmd PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -ffp-contract=off>)
+# The command line on one build of the library.
+function(edmd_cli name lib)
+  add_executable(${name} app/main.cpp)
+  target_link_libraries(${name} PRIVATE ${lib} CLI11::CLI11 fmt::fmt)
+  target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+endfunction()
+
+edmd_cli(edmd edmd::edmd)
 if(EDMD_ISA_VARIANT)
+  edmd_cli(edmd-x86-64-v4 edmd_lib_v4)
   target_compile_definitions(edmd PRIVATE EDMD_DISPATCH_TO="edmd-x86-64-v4")
   add_dependencies(edmd edmd-x86-64-v4)  # building edmd builds what it runs in its place
 endif()

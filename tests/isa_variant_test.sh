@@ -34,9 +34,12 @@ done
 echo "ok: bad EDMD_ISA refused"
 
 # 2. Same bits.
-if ! grep -qw avx512f /proc/cpuinfo || ! grep -qw avx512vl /proc/cpuinfo; then
-  echo "skip: this CPU lacks x86-64-v4 (the baseline runs everywhere; nothing to compare)"
-  exit 77
+# Whether the CPU can run the v4 build, decided by edmd's own test (isa_dispatch.hpp).
+if ! probe=$(EDMD_ISA=x86-64-v4 "$EDMD" --help 2>&1 >/dev/null); then
+  case $probe in
+    *"this CPU lacks"*) echo "skip: this CPU lacks x86-64-v4 (the baseline runs everywhere; nothing to compare)"; exit 77 ;;
+    *) fail "EDMD_ISA=x86-64-v4 edmd --help: $probe" ;;
+  esac
 fi
 isa_of() { h5dump -a /parameters/engine_isa "$1" | sed -n 's/.*(0): "\(.*\)".*/\1/p'; }
 # Everything but the recorded build and the wall-clock diagnostics must agree.
