@@ -29,7 +29,7 @@
 // the smallest N, engine bytes per particle and the process's peak resident memory.
 //
 //   edmd_bench [--repeat 3] [--cpp 50] [--quick] [--case SUBSTRING] [--no-workload]
-//              [--observers] [--obs-repeat 5] [--obs-cpp 200]
+//              [--observers] [--obs-repeat 5] [--obs-cpp 200] [--obs-case SUBSTRING]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
 //              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]
 #include <fmt/format.h>
@@ -307,7 +307,7 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-void observer_costs(int repeat, double cpp) {
+void observer_costs(int repeat, double cpp, const std::string& only) {
   std::vector<ObsConfig> cfg = {{"bare (nothing attached)", false, {}},
                                 {"off (core scalars)", true, {}},
                                 {"off again", true, {}}};
@@ -317,6 +317,11 @@ void observer_costs(int repeat, double cpp) {
   // their per-collision part (a counter) plus one snapshot.
   for (const char* o : {"rdf", "corr", "profile"})
     cfg.push_back({fmt::format("{} every=1e6 (1 snapshot)", o), true, {o}, {{fmt::format("{}.every", o), 1e6}}});
+  // --obs-case: the three references and the configurations whose name contains the substring.
+  if (!only.empty())
+    std::erase_if(cfg, [&](const ObsConfig& c) {
+      return c.name.rfind("bare", 0) != 0 && c.name.rfind("off", 0) != 0 && c.name.find(only) == std::string::npos;
+    });
   fmt::print("Observer costs: 20x10x40, Lees–Edwards, gammadot = 1, e = 0.92; production of {} collisions per "
              "particle as in `edmd run` (50 blocks, 20 samples per block), observers at their defaults; every "
              "configuration starts from the same relaxed state (seed 1, 30 strain units + 10 collisions per "
@@ -412,6 +417,7 @@ int main(int argc, char** argv) {
   double cpp = 50.0, scaling_cpp = 10.0;
   bool run_workload = true, run_scaling = false, run_observers = false;
   int obs_repeat = 5;
+  std::string obs_only;
   double obs_cpp = 200.0;
   std::size_t scaling_max = 1100000;
   std::string only;
@@ -427,6 +433,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--scaling")) run_scaling = true;
     else if (!std::strcmp(argv[a], "--observers")) run_observers = true;
     else if (arg("--obs-repeat")) obs_repeat = std::atoi(argv[++a]);
+    else if (arg("--obs-case")) obs_only = argv[++a];
     else if (arg("--obs-cpp")) obs_cpp = std::atof(argv[++a]);
     else if (arg("--scaling-max")) scaling_max = static_cast<std::size_t>(std::atof(argv[++a]));
     else if (arg("--scaling-cpp")) scaling_cpp = std::atof(argv[++a]);
@@ -448,12 +455,12 @@ int main(int argc, char** argv) {
     } else {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
-                 "                  [--observers] [--obs-repeat R] [--obs-cpp C]\n"
+                 "                  [--observers] [--obs-repeat R] [--obs-cpp C] [--obs-case SUBSTRING]\n"
                  "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n");
       return 2;
     }
   }
   if (run_workload) workload(repeat, cpp, only);
-  if (run_observers) observer_costs(obs_repeat, obs_cpp);
+  if (run_observers) observer_costs(obs_repeat, obs_cpp, obs_only);
   if (run_scaling) scaling(scaling_max, scaling_cpp);
 }
