@@ -1,5 +1,14 @@
 # The engine library (all physics, I/O and theory) and the `edmd` command line.
+# version.cpp: written at configure time (so that it exists for tools reading the compile
+# database) and refreshed at every build by the edmd_version target (cmake/edmd_git_version.cmake).
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+add_custom_target(edmd_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp.in -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/edmd_git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  COMMENT "git version of the source tree"
+  VERBATIM)
 
 set(EDMD_LIB_SOURCES
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
@@ -33,6 +42,7 @@ set(EDMD_LIB_SOURCES
 # run is fixed by its parameters and seed, on any CPU).
 function(edmd_engine_library name isa)
   add_library(${name} ${EDMD_LIB_SOURCES})
+  add_dependencies(${name} edmd_version)
   target_compile_features(${name} PUBLIC cxx_std_20)
   target_include_directories(${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
