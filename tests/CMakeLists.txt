@@ -41,6 +41,10 @@ edmd_add_test(checkpoint_test)
 add_test(NAME checkpoint_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_restart_test.sh $<TARGET_FILE:edmd>)
 set_tests_properties(checkpoint_restart PROPERTIES LABELS reliability TIMEOUT 600)
 
+# The version in the binary and its files is the source tree's (refreshed at every build).
+add_test(NAME version_stamp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_stamp_test.sh $<TARGET_FILE:edmd> ${PROJECT_SOURCE_DIR})
+set_tests_properties(version_stamp PROPERTIES LABELS reliability TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # The x86-64-v4 build of the engine gives the baseline's bits (no fused multiply-adds; the same
 # runs, the same files) and `edmd` runs it where the CPU can. Needs objdump, h5diff, h5dump.
 if(EDMD_ISA_VARIANT)
