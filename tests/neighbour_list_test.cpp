@@ -154,14 +154,16 @@ TEST(CentreGrid, QueryIsASupersetInSmallBoxes) {
   check_grid_superset(Box{{4.5, 4.2, 4.4}, 0.0}, 2.5, 1.6, 300, 6);
 }
 
-// The SSE2 kernel against the scalar rule of collision.hpp, lane by lane, bit for bit.
+// The SIMD kernel (SSE2 in the baseline build, AVX2 in neighbour_list_test_v4) against the
+// scalar rule of collision.hpp, lane by lane, bit for bit; some partners exactly in contact
+// (|r| = 1 with no round-off: the touching branch).
 TEST(PairKernel, SameBitsAsThePairRule) {
   Rng rng(7);
   const Box box{{9.0, 7.0, 11.0}, 1.0};
   for (int t = 0; t < 20000; ++t) {
     const auto m = 1 + static_cast<std::uint32_t>(rng.uniform() * 16);
     alignas(64) double X[16], Y[16], Z[16], VX[16], VY[16], VZ[16], T[16];
-    const double xi = rng.uniform() * 9, yi = rng.uniform() * 7, zi = (rng.uniform() - 0.5) * 11;
+    double xi = rng.uniform() * 9, yi = rng.uniform() * 7, zi = (rng.uniform() - 0.5) * 11;
     const double vxi = rng.normal(), vyi = rng.normal(), vzi = rng.normal(), delta = 20 * rng.uniform();
     for (std::uint32_t k = 0; k < m; ++k) {
       // Partners near i (often touching or overlapping slightly), some through an image.
@@ -171,9 +173,19 @@ TEST(PairKernel, SameBitsAsThePairRule) {
       X[k] = xi + r * u[0];
       Y[k] = yi + r * u[1];
       Z[k] = zi + r * u[2];
+      if (rng.uniform() < 0.05) {  // exactly in contact along y (integers and halves: no rounding)
+        X[k] = 4.5;
+        Y[k] = 3.0;
+        Z[k] = 0.5;
+      }
       VX[k] = rng.normal();
       VY[k] = rng.normal();
       VZ[k] = rng.normal();
+    }
+    if (rng.uniform() < 0.2) {  // i in contact with those partners
+      xi = 4.5;
+      yi = 2.0;
+      zi = 0.5;
     }
     const KernelFrame f{xi, yi, zi, vxi, vyi, vzi, 9.0, 7.0, 11.0, 1.0 / 9, 1.0 / 7, 1.0 / 11, delta, 11.0};
     std::uint32_t at = 99;

@@ -403,6 +403,50 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
     for (std::uint32_t base = 0; base < n; base += kChunk) {
       const std::uint32_t m = std::min(kChunk, n - base);
       double zlo = zi, zhi = zi;
+#if defined(__AVX2__)
+      // The x86-64-v4 build: four records at a time, each two aligned 32-byte loads
+      // ([x y z vx], [vy vz t -]) transposed in registers, and the advance to now in four lanes
+      // (the scalar loop's operations, lane for lane). Lanes past m repeat the last partner: the
+      // kernel's padding, and no change to the z extent.
+      {
+        const __m256d now4 = _mm256_set1_pd(now_);
+        __m256d lo4 = _mm256_set1_pd(zi), hi4 = lo4;
+        const std::uint32_t* id = ids + base;
+        for (std::uint32_t k = 0; k < m; k += 4) {
+          const double* r0 = &p_[id[k]].x;
+          const double* r1 = &p_[id[std::min(k + 1, m - 1)]].x;
+          const double* r2 = &p_[id[std::min(k + 2, m - 1)]].x;
+          const double* r3 = &p_[id[std::min(k + 3, m - 1)]].x;
+          const __m256d a0 = _mm256_load_pd(r0), a1 = _mm256_load_pd(r1), a2 = _mm256_load_pd(r2),
+                        a3 = _mm256_load_pd(r3);
+          const __m256d b0 = _mm256_load_pd(r0 + 4), b1 = _mm256_load_pd(r1 + 4), b2 = _mm256_load_pd(r2 + 4),
+                        b3 = _mm256_load_pd(r3 + 4);
+          const __m256d s0 = _mm256_unpacklo_pd(a0, a1), s1 = _mm256_unpackhi_pd(a0, a1);  // x x z z, y y vx vx
+          const __m256d s2 = _mm256_unpacklo_pd(a2, a3), s3 = _mm256_unpackhi_pd(a2, a3);
+          const __m256d u0 = _mm256_unpacklo_pd(b0, b1), u1 = _mm256_unpackhi_pd(b0, b1);  // vy vy t t, vz vz - -
+          const __m256d u2 = _mm256_unpacklo_pd(b2, b3), u3 = _mm256_unpackhi_pd(b2, b3);
+          const __m256d x = _mm256_permute2f128_pd(s0, s2, 0x20), z = _mm256_permute2f128_pd(s0, s2, 0x31);
+          const __m256d y = _mm256_permute2f128_pd(s1, s3, 0x20), vx = _mm256_permute2f128_pd(s1, s3, 0x31);
+          const __m256d vy = _mm256_permute2f128_pd(u0, u2, 0x20), tt = _mm256_permute2f128_pd(u0, u2, 0x31);
+          const __m256d vz = _mm256_permute2f128_pd(u1, u3, 0x20);
+          const __m256d tb = _mm256_sub_pd(now4, tt);
+          const __m256d zn = _mm256_add_pd(z, _mm256_mul_pd(vz, tb));
+          _mm256_store_pd(X + k, _mm256_add_pd(x, _mm256_mul_pd(vx, tb)));
+          _mm256_store_pd(Y + k, _mm256_add_pd(y, _mm256_mul_pd(vy, tb)));
+          _mm256_store_pd(Z + k, zn);
+          _mm256_store_pd(VX + k, vx);
+          _mm256_store_pd(VY + k, vy);
+          _mm256_store_pd(VZ + k, vz);
+          lo4 = _mm256_min_pd(lo4, zn);
+          hi4 = _mm256_max_pd(hi4, zn);
+        }
+        alignas(32) double lo[4], hi[4];
+        _mm256_store_pd(lo, lo4);
+        _mm256_store_pd(hi, hi4);
+        zlo = std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3]));
+        zhi = std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]));
+      }
+#else
       for (std::uint32_t k = 0; k < m; ++k) {
         const Particle& b = p_[ids[base + k]];
         const double tb = now_ - b.t;
@@ -415,6 +459,7 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
         zlo = std::min(zlo, Z[k]);
         zhi = std::max(zhi, Z[k]);
       }
+#endif
       // Most particles have no partner through a z boundary: the kernel then skips the z image
       // (a fifth of its work). Decided from the partners' extent in z, exactly: rounding is
       // monotone, so every zi - Z[k] lies between zi - zhi and zi - zlo.
