@@ -154,10 +154,12 @@ TEST(CentreGrid, QueryIsASupersetInSmallBoxes) {
   check_grid_superset(Box{{4.5, 4.2, 4.4}, 0.0}, 2.5, 1.6, 300, 6);
 }
 
-// The SIMD kernel (SSE2 in the baseline build, AVX2 in neighbour_list_test_v4) against the
-// scalar rule of collision.hpp, lane by lane, bit for bit; some partners exactly in contact
-// (|r| = 1 with no round-off: the touching branch).
-TEST(PairKernel, SameBitsAsThePairRule) {
+// Every kernel the build has (scalar; SSE2; AVX2 and AVX-512 in neighbour_list_test_v4, the
+// first being the v4 build's choice) against the scalar rule of collision.hpp, lane by lane,
+// bit for bit; some partners exactly in contact (|r| = 1 with no round-off: the touching branch).
+// Kernel(m, X..VZ, T, f, at) returns the earliest time and its first index.
+template <class Kernel>
+void check_kernel_against_pair_rule(Kernel kernel) {
   Rng rng(7);
   const Box box{{9.0, 7.0, 11.0}, 1.0};
   for (int t = 0; t < 20000; ++t) {
@@ -189,7 +191,7 @@ TEST(PairKernel, SameBitsAsThePairRule) {
     }
     const KernelFrame f{xi, yi, zi, vxi, vyi, vzi, 9.0, 7.0, 11.0, 1.0 / 9, 1.0 / 7, 1.0 / 11, delta, 11.0};
     std::uint32_t at = 99;
-    const double best = earliest_pair(m, X, Y, Z, VX, VY, VZ, T, f, at);
+    const double best = kernel(m, X, Y, Z, VX, VY, VZ, T, f, at);
     double want = kNever;
     std::uint32_t want_at = 0;
     for (std::uint32_t k = 0; k < m; ++k) {
@@ -211,6 +213,33 @@ TEST(PairKernel, SameBitsAsThePairRule) {
     if (want < kNever) ASSERT_EQ(at, want_at);
   }
 }
+
+template <class S>
+double lanes_kernel(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ, double* T,
+                    const KernelFrame& f, std::uint32_t& at) {
+  pair_times_lanes<S>(m, X, Y, Z, VX, VY, VZ, T, f);
+  return first_min_lanes<S>(T, m, at);
+}
+
+TEST(PairKernel, SameBitsAsThePairRule) {
+  check_kernel_against_pair_rule([](auto&&... a) { return earliest_pair(a...); });
+}
+TEST(PairKernel, ScalarSameBitsAsThePairRule) {
+  check_kernel_against_pair_rule([](std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
+                                    double* T, const KernelFrame& f, std::uint32_t& at) {
+    pair_times_scalar(m, X, Y, Z, VX, VY, VZ, T, f);
+    return first_min_scalar(T, m, at);
+  });
+}
+#if defined(__SSE2__)
+TEST(PairKernel, Sse2SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Sse2>); }
+#endif
+#if defined(__AVX2__)
+TEST(PairKernel, Avx2SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Avx2>); }
+#endif
+#if defined(__AVX512F__)
+TEST(PairKernel, Avx512SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Avx512>); }
+#endif
 
 // Without a z image (a particle far from both z boundaries, pair_kernel.hpp): the same bits as
 // with it whenever no partner lies through a boundary, and a partner through it is missed (the

@@ -15,7 +15,7 @@
 #include "edmd/neighbour_list.hpp"
 #include "edmd/particle.hpp"
 
-#if defined(__AVX2__)
+#if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
 #elif defined(__SSE2__)
 #include <emmintrin.h>
@@ -30,23 +30,111 @@ struct KernelFrame {
   double delta, v;  // Lees–Edwards offset (unwrapped) and image velocity; 0 unsheared
 };
 
-// Collision times of i with m partners (positions at the current time, SoA), relative to now:
-// pair_time_unit with the minimum image of the shearing-periodic box, without branches (about
-// half the partners recede: a coin toss for a branch predictor). Two lanes per SSE2 instruction
-// (the x86-64 baseline), four per AVX2 instruction; the scalar version is the same arithmetic in
-// the same order, so all give the same bits. Lanes past m are computed on padding (copies of the
-// last partner, written here: the arrays need room for m rounded up to a multiple of 4) and
-// ignored by the caller.
-// ZImage = false: no partner lies through the z boundary (the caller's proof: every
-// |z - Z[k]| < Lz/2), so its image is not looked for; with a zero image both forms perform the
-// same operations on the same values (up to the sign of a zero, which no result depends on).
-template <bool ZImage = true>
-// cppcheck-suppress constParameter ; the SSE2 path writes the padding lane of X..VZ
-inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
-                            double* T, const KernelFrame& f) noexcept {
+namespace simd {
+// The few operations the kernel needs, for each vector width: one kernel body (below) for all.
+// Masks are lane vectors (SSE2, AVX2) or mask registers (AVX-512); select(m, a, b) = m ? a : b
+// lane by lane, exactly (bitwise).
+#if defined(__SSE2__)
+struct Sse2 {
+  using V = __m128d;
+  using M = __m128d;
+  static constexpr std::uint32_t kLanes = 2;
+  static V set1(double x) noexcept { return _mm_set1_pd(x); }
+  static V load(const double* p) noexcept { return _mm_load_pd(p); }
+  static void store(double* p, V v) noexcept { _mm_store_pd(p, v); }
+  static V add(V a, V b) noexcept { return _mm_add_pd(a, b); }
+  static V sub(V a, V b) noexcept { return _mm_sub_pd(a, b); }
+  static V mul(V a, V b) noexcept { return _mm_mul_pd(a, b); }
+  static V div(V a, V b) noexcept { return _mm_div_pd(a, b); }
+  static V sqrt(V a) noexcept { return _mm_sqrt_pd(a); }
+  static V max(V a, V b) noexcept { return _mm_max_pd(a, b); }
+  static V min(V a, V b) noexcept { return _mm_min_pd(a, b); }
+  static V neg(V a) noexcept { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }
+  static M le(V a, V b) noexcept { return _mm_cmple_pd(a, b); }
+  static M lt(V a, V b) noexcept { return _mm_cmplt_pd(a, b); }
+  static M ge(V a, V b) noexcept { return _mm_cmpge_pd(a, b); }
+  static M eq(V a, V b) noexcept { return _mm_cmpeq_pd(a, b); }
+  static M both(M a, M b) noexcept { return _mm_and_pd(a, b); }
+  static M either(M a, M b) noexcept { return _mm_or_pd(a, b); }
+  static V select(M m, V a, V b) noexcept { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
+  static std::uint32_t bits(M m) noexcept { return static_cast<std::uint32_t>(_mm_movemask_pd(m)); }
+  static double smallest(V v) noexcept { return _mm_cvtsd_f64(_mm_min_sd(v, _mm_unpackhi_pd(v, v))); }
+};
+#endif
 #if defined(__AVX2__)
-  // The x86-64-v4 build: four lanes, the SSE2 arithmetic lane for lane.
-  for (std::uint32_t k = m; k < ((m + 3u) & ~3u); ++k) {  // pad to a multiple of 4: copies of the last partner
+struct Avx2 {
+  using V = __m256d;
+  using M = __m256d;
+  static constexpr std::uint32_t kLanes = 4;
+  static V set1(double x) noexcept { return _mm256_set1_pd(x); }
+  static V load(const double* p) noexcept { return _mm256_load_pd(p); }
+  static void store(double* p, V v) noexcept { _mm256_store_pd(p, v); }
+  static V add(V a, V b) noexcept { return _mm256_add_pd(a, b); }
+  static V sub(V a, V b) noexcept { return _mm256_sub_pd(a, b); }
+  static V mul(V a, V b) noexcept { return _mm256_mul_pd(a, b); }
+  static V div(V a, V b) noexcept { return _mm256_div_pd(a, b); }
+  static V sqrt(V a) noexcept { return _mm256_sqrt_pd(a); }
+  static V max(V a, V b) noexcept { return _mm256_max_pd(a, b); }
+  static V min(V a, V b) noexcept { return _mm256_min_pd(a, b); }
+  static V neg(V a) noexcept { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
+  static M le(V a, V b) noexcept { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
+  static M lt(V a, V b) noexcept { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static M ge(V a, V b) noexcept { return _mm256_cmp_pd(a, b, _CMP_GE_OQ); }
+  static M eq(V a, V b) noexcept { return _mm256_cmp_pd(a, b, _CMP_EQ_OQ); }
+  static M both(M a, M b) noexcept { return _mm256_and_pd(a, b); }
+  static M either(M a, M b) noexcept { return _mm256_or_pd(a, b); }
+  static V select(M m, V a, V b) noexcept { return _mm256_blendv_pd(b, a, m); }
+  static std::uint32_t bits(M m) noexcept { return static_cast<std::uint32_t>(_mm256_movemask_pd(m)); }
+  static double smallest(V v) noexcept {
+    return Sse2::smallest(_mm_min_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1)));
+  }
+};
+#endif
+#if defined(__AVX512F__)
+struct Avx512 {
+  using V = __m512d;
+  using M = __mmask8;
+  static constexpr std::uint32_t kLanes = 8;
+  static V set1(double x) noexcept { return _mm512_set1_pd(x); }
+  static V load(const double* p) noexcept { return _mm512_load_pd(p); }
+  static void store(double* p, V v) noexcept { _mm512_store_pd(p, v); }
+  static V add(V a, V b) noexcept { return _mm512_add_pd(a, b); }
+  static V sub(V a, V b) noexcept { return _mm512_sub_pd(a, b); }
+  static V mul(V a, V b) noexcept { return _mm512_mul_pd(a, b); }
+  static V div(V a, V b) noexcept { return _mm512_div_pd(a, b); }
+  static V sqrt(V a) noexcept { return _mm512_sqrt_pd(a); }
+  static V max(V a, V b) noexcept { return _mm512_max_pd(a, b); }
+  static V min(V a, V b) noexcept { return _mm512_min_pd(a, b); }
+  static V neg(V a) noexcept {
+    return _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
+  }
+  static M le(V a, V b) noexcept { return _mm512_cmp_pd_mask(a, b, _CMP_LE_OQ); }
+  static M lt(V a, V b) noexcept { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+  static M ge(V a, V b) noexcept { return _mm512_cmp_pd_mask(a, b, _CMP_GE_OQ); }
+  static M eq(V a, V b) noexcept { return _mm512_cmp_pd_mask(a, b, _CMP_EQ_OQ); }
+  static M both(M a, M b) noexcept { return static_cast<M>(a & b); }
+  static M either(M a, M b) noexcept { return static_cast<M>(a | b); }
+  static V select(M m, V a, V b) noexcept { return _mm512_mask_blend_pd(m, b, a); }
+  static std::uint32_t bits(M m) noexcept { return m; }
+  static double smallest(V v) noexcept {
+    return Avx2::smallest(_mm256_min_pd(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd(v, 1)));
+  }
+};
+#endif
+
+// The widest the build has. The x86-64-v4 build (AVX-512) uses four lanes, not eight: at ~12
+// partners per list, eight lanes compute a third of them on padding (README, Speed).
+#if defined(__AVX2__)
+using Best = Avx2;
+#elif defined(__SSE2__)
+using Best = Sse2;
+#endif
+}  // namespace simd
+
+// Pads X..VZ from m up to a multiple of `lanes` with copies of the last partner.
+inline void pad_partners(std::uint32_t m, std::uint32_t lanes, double* X, double* Y, double* Z, double* VX, double* VY,
+                         double* VZ) noexcept {
+  for (std::uint32_t k = m; k < ((m + lanes - 1) / lanes) * lanes; ++k) {
     X[k] = X[m - 1];
     Y[k] = Y[m - 1];
     Z[k] = Z[m - 1];
@@ -54,88 +142,60 @@ inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, do
     VY[k] = VY[m - 1];
     VZ[k] = VZ[m - 1];
   }
-  const __m256d magic = _mm256_set1_pd(6755399441055744.0), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-  const __m256d never = _mm256_set1_pd(kNever), sign = _mm256_set1_pd(-0.0);
-  const __m256d xi = _mm256_set1_pd(f.x), yi = _mm256_set1_pd(f.y), zi = _mm256_set1_pd(f.z);
-  const __m256d vxi = _mm256_set1_pd(f.vx), vyi = _mm256_set1_pd(f.vy), vzi = _mm256_set1_pd(f.vz);
-  const __m256d lx = _mm256_set1_pd(f.lx), ly = _mm256_set1_pd(f.ly), lz = _mm256_set1_pd(f.lz);
-  const __m256d ilx = _mm256_set1_pd(f.ilx), ily = _mm256_set1_pd(f.ily), ilz = _mm256_set1_pd(f.ilz);
-  const __m256d dl = _mm256_set1_pd(f.delta), vl = _mm256_set1_pd(f.v);
-  auto rnd = [&](__m256d v) { return _mm256_sub_pd(_mm256_add_pd(v, magic), magic); };
-  for (std::uint32_t k = 0; k < m; k += 4) {
-    __m256d dx = _mm256_sub_pd(xi, _mm256_load_pd(X + k));
-    __m256d dy = _mm256_sub_pd(yi, _mm256_load_pd(Y + k));
-    __m256d dz = _mm256_sub_pd(zi, _mm256_load_pd(Z + k));
-    __m256d dvx = _mm256_sub_pd(vxi, _mm256_load_pd(VX + k));
-    const __m256d dvy = _mm256_sub_pd(vyi, _mm256_load_pd(VY + k));
-    const __m256d dvz = _mm256_sub_pd(vzi, _mm256_load_pd(VZ + k));
+}
+
+// Collision times of i with m partners (positions at the current time, SoA), relative to now:
+// pair_time_unit with the minimum image of the shearing-periodic box, without branches (about
+// half the partners recede: a coin toss for a branch predictor). S: the lane operations (2, 4
+// or 8 lanes); the scalar version below is the same arithmetic in the same order, so all give
+// the same bits. Lanes past m are computed on padding (copies of the last partner, written here:
+// the arrays need room for m rounded up to a multiple of S::kLanes) and ignored by the caller.
+// ZImage = false: no partner lies through the z boundary (the caller's proof: every
+// |z - Z[k]| < Lz/2), so its image is not looked for; with a zero image both forms perform the
+// same operations on the same values (up to the sign of a zero, which no result depends on).
+template <class S, bool ZImage = true>
+// cppcheck-suppress constParameter ; the padding lanes of X..VZ are written
+inline void pair_times_lanes(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
+                             double* T, const KernelFrame& f) noexcept {
+  using V = typename S::V;
+  pad_partners(m, S::kLanes, X, Y, Z, VX, VY, VZ);
+  const V magic = S::set1(6755399441055744.0), zero = S::set1(0.0), one = S::set1(1.0), never = S::set1(kNever);
+  const V xi = S::set1(f.x), yi = S::set1(f.y), zi = S::set1(f.z);
+  const V vxi = S::set1(f.vx), vyi = S::set1(f.vy), vzi = S::set1(f.vz);
+  const V lx = S::set1(f.lx), ly = S::set1(f.ly), lz = S::set1(f.lz);
+  const V ilx = S::set1(f.ilx), ily = S::set1(f.ily), ilz = S::set1(f.ilz);
+  const V dl = S::set1(f.delta), vl = S::set1(f.v);
+  auto rnd = [&](V v) { return S::sub(S::add(v, magic), magic); };
+  for (std::uint32_t k = 0; k < m; k += S::kLanes) {
+    V dx = S::sub(xi, S::load(X + k));
+    V dy = S::sub(yi, S::load(Y + k));
+    V dz = S::sub(zi, S::load(Z + k));
+    V dvx = S::sub(vxi, S::load(VX + k));
+    const V dvy = S::sub(vyi, S::load(VY + k));
+    const V dvz = S::sub(vzi, S::load(VZ + k));
     if constexpr (ZImage) {
-      const __m256d sz = rnd(_mm256_mul_pd(dz, ilz));
-      dz = _mm256_sub_pd(dz, _mm256_mul_pd(sz, lz));
-      dx = _mm256_sub_pd(dx, _mm256_mul_pd(sz, dl));
-      dvx = _mm256_sub_pd(dvx, _mm256_mul_pd(sz, vl));
+      const V sz = rnd(S::mul(dz, ilz));
+      dz = S::sub(dz, S::mul(sz, lz));
+      dx = S::sub(dx, S::mul(sz, dl));
+      dvx = S::sub(dvx, S::mul(sz, vl));
     }
-    dx = _mm256_sub_pd(dx, _mm256_mul_pd(lx, rnd(_mm256_mul_pd(dx, ilx))));
-    dy = _mm256_sub_pd(dy, _mm256_mul_pd(ly, rnd(_mm256_mul_pd(dy, ily))));
-    const __m256d bb =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy)), _mm256_mul_pd(dz, dvz));
-    const __m256d cc = _mm256_sub_pd(
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)), one);
-    const __m256d aa =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy)), _mm256_mul_pd(dvz, dvz));
-    const __m256d disc = _mm256_sub_pd(_mm256_mul_pd(bb, bb), _mm256_mul_pd(aa, cc));
-    const __m256d tt =
-        _mm256_div_pd(cc, _mm256_add_pd(_mm256_xor_pd(bb, sign), _mm256_sqrt_pd(_mm256_max_pd(disc, zero))));
-    const __m256d touch = _mm256_cmp_pd(cc, zero, _CMP_LE_OQ);
-    const __m256d r = _mm256_andnot_pd(touch, tt);  // 0 when touching
-    const __m256d valid = _mm256_and_pd(_mm256_cmp_pd(bb, zero, _CMP_LT_OQ),
-                                        _mm256_or_pd(touch, _mm256_cmp_pd(disc, zero, _CMP_GE_OQ)));
-    _mm256_store_pd(T + k, _mm256_or_pd(_mm256_and_pd(valid, r), _mm256_andnot_pd(valid, never)));
+    dx = S::sub(dx, S::mul(lx, rnd(S::mul(dx, ilx))));
+    dy = S::sub(dy, S::mul(ly, rnd(S::mul(dy, ily))));
+    const V bb = S::add(S::add(S::mul(dx, dvx), S::mul(dy, dvy)), S::mul(dz, dvz));
+    const V cc = S::sub(S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz)), one);
+    const V aa = S::add(S::add(S::mul(dvx, dvx), S::mul(dvy, dvy)), S::mul(dvz, dvz));
+    const V disc = S::sub(S::mul(bb, bb), S::mul(aa, cc));
+    const V tt = S::div(cc, S::add(S::neg(bb), S::sqrt(S::max(disc, zero))));
+    const auto touch = S::le(cc, zero);
+    const V r = S::select(touch, zero, tt);  // 0 when touching
+    const auto valid = S::both(S::lt(bb, zero), S::either(touch, S::ge(disc, zero)));
+    S::store(T + k, S::select(valid, r, never));
   }
-#elif defined(__SSE2__)
-  if (m & 1u) {  // pad to an even count with a copy of the last partner
-    X[m] = X[m - 1];
-    Y[m] = Y[m - 1];
-    Z[m] = Z[m - 1];
-    VX[m] = VX[m - 1];
-    VY[m] = VY[m - 1];
-    VZ[m] = VZ[m - 1];
-  }
-  const __m128d magic = _mm_set1_pd(6755399441055744.0), zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-  const __m128d never = _mm_set1_pd(kNever), sign = _mm_set1_pd(-0.0);
-  const __m128d xi = _mm_set1_pd(f.x), yi = _mm_set1_pd(f.y), zi = _mm_set1_pd(f.z);
-  const __m128d vxi = _mm_set1_pd(f.vx), vyi = _mm_set1_pd(f.vy), vzi = _mm_set1_pd(f.vz);
-  const __m128d lx = _mm_set1_pd(f.lx), ly = _mm_set1_pd(f.ly), lz = _mm_set1_pd(f.lz);
-  const __m128d ilx = _mm_set1_pd(f.ilx), ily = _mm_set1_pd(f.ily), ilz = _mm_set1_pd(f.ilz);
-  const __m128d dl = _mm_set1_pd(f.delta), vl = _mm_set1_pd(f.v);
-  auto rnd = [&](__m128d v) { return _mm_sub_pd(_mm_add_pd(v, magic), magic); };
-  for (std::uint32_t k = 0; k < m; k += 2) {
-    __m128d dx = _mm_sub_pd(xi, _mm_load_pd(X + k));
-    __m128d dy = _mm_sub_pd(yi, _mm_load_pd(Y + k));
-    __m128d dz = _mm_sub_pd(zi, _mm_load_pd(Z + k));
-    __m128d dvx = _mm_sub_pd(vxi, _mm_load_pd(VX + k));
-    const __m128d dvy = _mm_sub_pd(vyi, _mm_load_pd(VY + k));
-    const __m128d dvz = _mm_sub_pd(vzi, _mm_load_pd(VZ + k));
-    if constexpr (ZImage) {
-      const __m128d sz = rnd(_mm_mul_pd(dz, ilz));
-      dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
-      dx = _mm_sub_pd(dx, _mm_mul_pd(sz, dl));
-      dvx = _mm_sub_pd(dvx, _mm_mul_pd(sz, vl));
-    }
-    dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
-    dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
-    const __m128d bb = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dvx), _mm_mul_pd(dy, dvy)), _mm_mul_pd(dz, dvz));
-    const __m128d cc =
-        _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)), one);
-    const __m128d aa = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dvx, dvx), _mm_mul_pd(dvy, dvy)), _mm_mul_pd(dvz, dvz));
-    const __m128d disc = _mm_sub_pd(_mm_mul_pd(bb, bb), _mm_mul_pd(aa, cc));
-    const __m128d tt = _mm_div_pd(cc, _mm_add_pd(_mm_xor_pd(bb, sign), _mm_sqrt_pd(_mm_max_pd(disc, zero))));
-    const __m128d touch = _mm_cmple_pd(cc, zero);
-    const __m128d r = _mm_andnot_pd(touch, tt);  // 0 when touching
-    const __m128d valid = _mm_and_pd(_mm_cmplt_pd(bb, zero), _mm_or_pd(touch, _mm_cmpge_pd(disc, zero)));
-    _mm_store_pd(T + k, _mm_or_pd(_mm_and_pd(valid, r), _mm_andnot_pd(valid, never)));
-  }
-#else
+}
+
+template <bool ZImage = true>
+inline void pair_times_scalar(std::uint32_t m, const double* X, const double* Y, const double* Z, const double* VX,
+                              const double* VY, const double* VZ, double* T, const KernelFrame& f) noexcept {
   for (std::uint32_t k = 0; k < m; ++k) {
     double dx = f.x - X[k], dy = f.y - Y[k], dz = f.z - Z[k];
     double dvx = f.vx - VX[k];
@@ -154,39 +214,26 @@ inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, do
     const double disc = bb * bb - aa * cc;
     const double tt = cc / (-bb + std::sqrt(std::max(disc, 0.0)));
     const double r = cc <= 0.0 ? 0.0 : tt;
-    T[k] = (bb < 0.0 && (cc <= 0.0 || disc >= 0.0)) ? r : kNever;
+    const double never = kNever;
+    T[k] = bb < 0.0 && (cc <= 0.0 || disc >= 0.0) ? r : never;
   }
-#endif
 }
 
-// The smallest of T[0, m) and the first index holding it (m <= 32, padded as above).
-inline double first_min(const double* T, std::uint32_t m, std::uint32_t& at) noexcept {
-#if defined(__AVX2__)
-  __m256d mn4 = _mm256_load_pd(T);
-  for (std::uint32_t k = 4; k < m; k += 4) mn4 = _mm256_min_pd(mn4, _mm256_load_pd(T + k));
-  __m128d mn = _mm_min_pd(_mm256_castpd256_pd128(mn4), _mm256_extractf128_pd(mn4, 1));
-  mn = _mm_min_sd(mn, _mm_unpackhi_pd(mn, mn));
-  const double t = _mm_cvtsd_f64(mn);
-  const __m256d b = _mm256_set1_pd(t);
+// The smallest of T[0, m) and the first index holding it (m <= 32, padded as above), without a
+// data-dependent exit (which would mispredict): a bit mask of the equal lanes, lowest set bit.
+template <class S>
+inline double first_min_lanes(const double* T, std::uint32_t m, std::uint32_t& at) noexcept {
+  auto mn = S::load(T);
+  for (std::uint32_t k = S::kLanes; k < m; k += S::kLanes) mn = S::min(mn, S::load(T + k));
+  const double t = S::smallest(mn);
+  const auto b = S::set1(t);
   std::uint32_t bits = 0;
-  for (std::uint32_t k = 0; k < m; k += 4)
-    bits |= static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_load_pd(T + k), b, _CMP_EQ_OQ))) << k;
+  for (std::uint32_t k = 0; k < m; k += S::kLanes) bits |= S::bits(S::eq(S::load(T + k), b)) << k;
   at = static_cast<std::uint32_t>(__builtin_ctz(bits));
   return t;
-#elif defined(__SSE2__)
-  __m128d mn = _mm_load_pd(T);
-  for (std::uint32_t k = 2; k < m; k += 2) mn = _mm_min_pd(mn, _mm_load_pd(T + k));
-  mn = _mm_min_sd(mn, _mm_unpackhi_pd(mn, mn));
-  const double t = _mm_cvtsd_f64(mn);
-  // The first index holding it, without a data-dependent exit (which would mispredict): a bit
-  // mask of the equal lanes, lowest set bit.
-  const __m128d b = _mm_set1_pd(t);
-  std::uint32_t bits = 0;
-  for (std::uint32_t k = 0; k < m; k += 2)
-    bits |= static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_load_pd(T + k), b))) << k;
-  at = static_cast<std::uint32_t>(__builtin_ctz(bits));
-  return t;
-#else
+}
+
+inline double first_min_scalar(const double* T, std::uint32_t m, std::uint32_t& at) noexcept {
   double t = T[0];
   at = 0;
   for (std::uint32_t k = 1; k < m; ++k)
@@ -195,11 +242,38 @@ inline double first_min(const double* T, std::uint32_t m, std::uint32_t& at) noe
       at = k;
     }
   return t;
+}
+
+// The build's kernel: the widest lanes it has, else scalar.
+inline constexpr std::uint32_t kPairLanes =
+#if defined(__SSE2__)
+    simd::Best::kLanes;
+#else
+    1;
+#endif
+
+template <bool ZImage = true>
+// cppcheck-suppress constParameter ; the padding lanes of X..VZ are written
+inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
+                            double* T, const KernelFrame& f) noexcept {
+#if defined(__SSE2__)
+  pair_times_lanes<simd::Best, ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
+#else
+  pair_times_scalar<ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
 #endif
 }
 
-// Partners 0 .. m-1 (1 <= m, arrays of capacity >= m rounded up to a multiple of 4): the earliest time and
-// the first index holding it (kNever if none meets). ZImage as for pair_times_unit.
+inline double first_min(const double* T, std::uint32_t m, std::uint32_t& at) noexcept {
+#if defined(__SSE2__)
+  return first_min_lanes<simd::Best>(T, m, at);
+#else
+  return first_min_scalar(T, m, at);
+#endif
+}
+
+// Partners 0 .. m-1 (1 <= m, arrays of capacity >= m rounded up to a multiple of kPairLanes):
+// the earliest time and the first index holding it (kNever if none meets). ZImage as for
+// pair_times_lanes.
 template <bool ZImage = true>
 inline double earliest_pair(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f, std::uint32_t& at) noexcept {
