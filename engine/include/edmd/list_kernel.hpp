@@ -4,19 +4,17 @@
 //
 // A rebuild examines ~80 candidates and keeps ~13; whether a candidate is kept is a coin toss for
 // a branch predictor, and under shear the closest approach along x over the candidate's list life
-// is one more coin toss (does dx change sign?). So the test is branch free and two candidates
-// per SSE2 instruction (the x86-64 baseline); the scalar version performs the same IEEE
-// operations in the same order on each lane and gives the same bits (tests/neighbour_list_test).
+// is one more coin toss (does dx change sign?). So the test is branch free, two candidates per
+// SSE2 instruction (the x86-64 baseline) or four per AVX2 instruction (the x86-64-v4 build); the
+// scalar version performs the same IEEE operations in the same order on each lane and gives the
+// same bits (tests/neighbour_list_test).
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 
 #include "edmd/neighbour_list.hpp"
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "edmd/simd.hpp"
 
 namespace edmd {
 
@@ -108,65 +106,105 @@ inline bool in_range(const ListFrame& f, const ListCentre* cs, const std::uint8_
 
 namespace detail {
 #if defined(__SSE2__)
-// The SSE2 test of filter_candidates on pairs of candidates from cand[k]; advances k, returns the
-// new n. ZImage = false: no candidate within range lies across the z boundary (the caller's
-// proof), so the z image is not looked for: a candidate with a nonzero image there is beyond the
-// range in both forms, and the others see the same operations (up to the sign of a zero that is
-// squared).
-template <bool Sheared, bool ZImage>
-inline std::uint32_t filter_pairs(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
-                                  const std::uint32_t* cand, std::size_t nc, std::uint32_t* out, std::size_t& k,
-                                  std::uint32_t n) noexcept {
-  const __m128d magic = _mm_set1_pd(6755399441055744.0), zero = _mm_setzero_pd();
-  const __m128d sign = _mm_set1_pd(-0.0);
-  const __m128d ax_ = _mm_set1_pd(f.xr), ay_ = _mm_set1_pd(f.y), az_ = _mm_set1_pd(f.z);
-  const __m128d lx = _mm_set1_pd(f.lx), ly = _mm_set1_pd(f.ly), lz = _mm_set1_pd(f.lz);
-  const __m128d ilx = _mm_set1_pd(f.ilx), ily = _mm_set1_pd(f.ily), ilz = _mm_set1_pd(f.ilz);
-  const __m128d r2 = _mm_set1_pd(f.range2);
-  const __m128d rate = _mm_set1_pd(f.rate), d0 = _mm_set1_pd(f.d0), now = _mm_set1_pd(f.now);
-  auto rnd = [&](__m128d v) { return _mm_sub_pd(_mm_add_pd(v, magic), magic); };
-  for (; k + 2 <= nc; k += 2) {
-    const std::uint32_t j0 = cand[k], j1 = cand[k + 1];
-    const ListCentre& b0 = cs[j0];
-    const ListCentre& b1 = cs[j1];
-    // y, z of both: the two float pairs interleaved, widened exactly.
-    double w0, w1;  // one 8-byte load each (memcpy: no aliasing question)
+// The candidates' centres (and, sheared, list expiries) in lanes: the (y, z) float pairs are
+// one 8-byte load each (memcpy: no aliasing question), interleaved and widened exactly.
+template <class S>
+struct CentreLanes;
+
+template <>
+struct CentreLanes<simd::Sse2> {
+  static void load(const ListCentre* cs, const std::uint32_t* c, __m128d& xr, __m128d& y, __m128d& z) noexcept {
+    const ListCentre& b0 = cs[c[0]];
+    const ListCentre& b1 = cs[c[1]];
+    double w0, w1;
     std::memcpy(&w0, &b0.y, sizeof w0);
     std::memcpy(&w1, &b1.y, sizeof w1);
-    const __m128 yz0 = _mm_castpd_ps(_mm_load_sd(&w0));
-    const __m128 yz1 = _mm_castpd_ps(_mm_load_sd(&w1));
-    const __m128 yyzz = _mm_unpacklo_ps(yz0, yz1);  // y0 y1 z0 z1
-    __m128d dx = _mm_sub_pd(ax_, _mm_set_pd(b1.xr, b0.xr));
-    __m128d dy = _mm_sub_pd(ay_, _mm_cvtps_pd(yyzz));
-    __m128d dz = _mm_sub_pd(az_, _mm_cvtps_pd(_mm_movehl_ps(yyzz, yyzz)));
-    __m128d d2;
+    const __m128 yyzz = _mm_unpacklo_ps(_mm_castpd_ps(_mm_load_sd(&w0)), _mm_castpd_ps(_mm_load_sd(&w1)));
+    xr = _mm_set_pd(b1.xr, b0.xr);
+    y = _mm_cvtps_pd(yyzz);
+    z = _mm_cvtps_pd(_mm_movehl_ps(yyzz, yyzz));
+  }
+  static __m128d expiry(const double* e, const std::uint8_t* tags, const std::uint32_t* c) noexcept {
+    return _mm_set_pd(e[tags[c[1]]], e[tags[c[0]]]);
+  }
+};
+#endif
+#if defined(__AVX2__)
+template <>
+struct CentreLanes<simd::Avx2> {
+  static void load(const ListCentre* cs, const std::uint32_t* c, __m256d& xr, __m256d& y, __m256d& z) noexcept {
+    const ListCentre& b0 = cs[c[0]];
+    const ListCentre& b1 = cs[c[1]];
+    const ListCentre& b2 = cs[c[2]];
+    const ListCentre& b3 = cs[c[3]];
+    double w[4];
+    std::memcpy(&w[0], &b0.y, sizeof(double));
+    std::memcpy(&w[1], &b1.y, sizeof(double));
+    std::memcpy(&w[2], &b2.y, sizeof(double));
+    std::memcpy(&w[3], &b3.y, sizeof(double));
+    const __m128 a = _mm_unpacklo_ps(_mm_castpd_ps(_mm_load_sd(&w[0])), _mm_castpd_ps(_mm_load_sd(&w[1])));
+    const __m128 b = _mm_unpacklo_ps(_mm_castpd_ps(_mm_load_sd(&w[2])), _mm_castpd_ps(_mm_load_sd(&w[3])));
+    xr = _mm256_set_pd(b3.xr, b2.xr, b1.xr, b0.xr);
+    y = _mm256_cvtps_pd(_mm_movelh_ps(a, b));  // y0 y1 y2 y3
+    z = _mm256_cvtps_pd(_mm_movehl_ps(b, a));  // z0 z1 z2 z3
+  }
+  static __m256d expiry(const double* e, const std::uint8_t* tags, const std::uint32_t* c) noexcept {
+    return _mm256_set_pd(e[tags[c[3]]], e[tags[c[2]]], e[tags[c[1]]], e[tags[c[0]]]);
+  }
+};
+#endif
+
+#if defined(__SSE2__)
+// The lane test of filter_candidates on S::kLanes candidates at a time from cand[k]; advances k,
+// returns the new n. ZImage = false: no candidate within range lies across the z boundary (the
+// caller's proof), so the z image is not looked for: a candidate with a nonzero image there is
+// beyond the range in both forms, and the others see the same operations (up to the sign of a
+// zero that is squared).
+template <class S, bool Sheared, bool ZImage>
+inline std::uint32_t filter_lanes(const ListFrame& f, const ListCentre* cs, const std::uint8_t* tags,
+                                  const std::uint32_t* cand, std::size_t nc, std::uint32_t* out, std::size_t& k,
+                                  std::uint32_t n) noexcept {
+  using V = typename S::V;
+  constexpr std::uint32_t kL = S::kLanes;
+  const V magic = S::set1(6755399441055744.0), zero = S::set1(0.0);
+  const V ax_ = S::set1(f.xr), ay_ = S::set1(f.y), az_ = S::set1(f.z);
+  const V lx = S::set1(f.lx), ly = S::set1(f.ly), lz = S::set1(f.lz);
+  const V ilx = S::set1(f.ilx), ily = S::set1(f.ily), ilz = S::set1(f.ilz);
+  const V r2 = S::set1(f.range2);
+  const V rate = S::set1(f.rate), d0 = S::set1(f.d0), now = S::set1(f.now);
+  auto rnd = [&](V v) { return S::sub(S::add(v, magic), magic); };
+  for (; k + kL <= nc; k += kL) {
+    V bx, by, bz;
+    CentreLanes<S>::load(cs, cand + k, bx, by, bz);
+    V dx = S::sub(ax_, bx), dy = S::sub(ay_, by), dz = S::sub(az_, bz);
+    V d2;
     if constexpr (Sheared) {
-      __m128d sz = zero;
+      V sz = zero;
       if constexpr (ZImage) {
-        sz = rnd(_mm_mul_pd(dz, ilz));
-        dz = _mm_sub_pd(dz, _mm_mul_pd(sz, lz));
+        sz = rnd(S::mul(dz, ilz));
+        dz = S::sub(dz, S::mul(sz, lz));
       }
-      dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
-      const __m128d u = _mm_mul_pd(rate, dz);
-      if constexpr (ZImage) dx = _mm_sub_pd(dx, _mm_mul_pd(sz, d0));
-      dx = _mm_add_pd(dx, _mm_mul_pd(u, now));
-      dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
-      const __m128d expiry = _mm_set_pd(f.expiry_of_tag[tags[j1]], f.expiry_of_tag[tags[j0]]);
-      const __m128d dx1 = _mm_add_pd(dx, _mm_mul_pd(u, _mm_sub_pd(expiry, now)));
-      const __m128d lo = _mm_min_pd(dx, dx1), hi = _mm_max_pd(dx, dx1);
-      const __m128d mx = _mm_max_pd(_mm_max_pd(lo, _mm_xor_pd(hi, sign)), zero);
-      d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(mx, mx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+      dy = S::sub(dy, S::mul(ly, rnd(S::mul(dy, ily))));
+      const V u = S::mul(rate, dz);
+      if constexpr (ZImage) dx = S::sub(dx, S::mul(sz, d0));
+      dx = S::add(dx, S::mul(u, now));
+      dx = S::sub(dx, S::mul(lx, rnd(S::mul(dx, ilx))));
+      const V expiry = CentreLanes<S>::expiry(f.expiry_of_tag, tags, cand + k);
+      const V dx1 = S::add(dx, S::mul(u, S::sub(expiry, now)));
+      const V lo = S::min(dx, dx1), hi = S::max(dx, dx1);
+      const V mx = S::max(S::max(lo, S::neg(hi)), zero);
+      d2 = S::add(S::add(S::mul(mx, mx), S::mul(dy, dy)), S::mul(dz, dz));
     } else {
-      dx = _mm_sub_pd(dx, _mm_mul_pd(lx, rnd(_mm_mul_pd(dx, ilx))));
-      dy = _mm_sub_pd(dy, _mm_mul_pd(ly, rnd(_mm_mul_pd(dy, ily))));
-      if constexpr (ZImage) dz = _mm_sub_pd(dz, _mm_mul_pd(lz, rnd(_mm_mul_pd(dz, ilz))));
-      d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+      dx = S::sub(dx, S::mul(lx, rnd(S::mul(dx, ilx))));
+      dy = S::sub(dy, S::mul(ly, rnd(S::mul(dy, ily))));
+      if constexpr (ZImage) dz = S::sub(dz, S::mul(lz, rnd(S::mul(dz, ilz))));
+      d2 = S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz));
     }
-    const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, r2)));
-    out[n] = j0;
-    n += bits & 1u;
-    out[n] = j1;
-    n += bits >> 1;
+    const std::uint32_t bits = S::bits(S::lt(d2, r2));
+    for (std::uint32_t q = 0; q < kL; ++q) {
+      out[n] = cand[k + q];
+      n += (bits >> q) & 1u;
+    }
   }
   return n;
 }
@@ -191,9 +229,9 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
   // for (most rebuilds in a box 40 sigma tall).
   const double room = 0.5 * f.lz - 1e-3 - std::abs(f.z);  // compared squared: no root per rebuild
   if (room > 0.0 && room * room > 2.25 * f.range2)
-    n = detail::filter_pairs<Sheared, false>(f, cs, tags, cand, nc, out, k, n);
+    n = detail::filter_lanes<simd::Best, Sheared, false>(f, cs, tags, cand, nc, out, k, n);
   else
-    n = detail::filter_pairs<Sheared, true>(f, cs, tags, cand, nc, out, k, n);
+    n = detail::filter_lanes<simd::Best, Sheared, true>(f, cs, tags, cand, nc, out, k, n);
 #endif
   for (; k < nc; ++k) {
     const std::uint32_t j = cand[k];
