@@ -201,6 +201,16 @@ inline std::uint32_t filter_lanes(const ListFrame& f, const ListCentre* cs, cons
       d2 = S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz));
     }
     const std::uint32_t bits = S::bits(S::lt(d2, r2));
+#if defined(__AVX512VL__)
+    if constexpr (kL == 4) {
+      // The kept ids compressed in a register and stored as one 16-byte word at out + n (<= k:
+      // it overwrites only ids of this group, already read), instead of four dependent stores.
+      const __m128i ids = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cand + k));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + n), _mm_maskz_compress_epi32(static_cast<__mmask8>(bits), ids));
+      n += static_cast<std::uint32_t>(__builtin_popcount(bits));
+      continue;
+    }
+#endif
     for (std::uint32_t q = 0; q < kL; ++q) {
       out[n] = cand[k + q];
       n += (bits >> q) & 1u;
