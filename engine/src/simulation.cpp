@@ -328,9 +328,25 @@ void Simulation::reinitialise() {
 
 void Simulation::predict(std::uint32_t i) noexcept {
   if (params_.growth_rate != 0.0 || params_.diameter != 1.0)
-    predict_impl<true>(i);
+    schedule(i, next_event<true>(i));
   else
-    predict_impl<false>(i);
+    schedule(i, next_event<false>(i));
+}
+
+void Simulation::schedule(std::uint32_t i, const NextEvent& e) noexcept {
+  pred_[i] = Prediction{e.partner, p_[e.partner].ncoll};
+  calendar_.update(i, e.t);
+}
+
+void Simulation::predict_both(std::uint32_t i, std::uint32_t j) noexcept {
+  if (params_.growth_rate != 0.0 || params_.diameter != 1.0) {
+    predict(i);
+    predict(j);
+    return;
+  }
+  const NextEvent a = next_event<false>(i), b = next_event<false>(j);
+  schedule(i, a);
+  schedule(j, b);
 }
 
 inline __attribute__((always_inline)) double Simulation::shell_time(std::uint32_t i) const noexcept {
@@ -358,7 +374,7 @@ inline __attribute__((always_inline)) double Simulation::shell_time(std::uint32_
 }
 
 template <bool Grow>
-void Simulation::predict_impl(std::uint32_t i) noexcept {
+Simulation::NextEvent Simulation::next_event(std::uint32_t i) const noexcept {
   const Particle& a = p_[i];
   const double rate = box_.shear_rate;
   double t_ev = shell_time(i);
@@ -473,9 +489,7 @@ void Simulation::predict_impl(std::uint32_t i) noexcept {
   const double tp = now_ + t1;
   const bool pair = tp < t_ev;
   const std::uint32_t partner = pair ? ids[n ? k1 : 0] : i;
-  t_ev = pair ? tp : t_ev;
-  pred_[i] = Prediction{partner, p_[partner].ncoll};
-  calendar_.update(i, t_ev);
+  return NextEvent{pair ? tp : t_ev, partner};
 }
 
 void Simulation::rebuild_list(std::uint32_t i) {
@@ -662,8 +676,7 @@ void Simulation::process_pair(std::uint32_t i) {
     const std::uint32_t* bj = nl_.block(j);
     for (std::uint32_t k = 1, n = bj[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[bj[k]]);
   }
-  predict(i);
-  predict(j);
+  predict_both(i, j);
   // After the predictions, not before: an observer's first touch of its own per-pair memory is a
   // cache miss at large tables, and the predictions give the prefetch above time to land. The
   // observers see only `c` (a copy), so the order changes nothing they compute.

@@ -205,8 +205,8 @@ inline std::uint32_t filter_lanes(const ListFrame& f, const ListCentre* cs, cons
     if constexpr (kL == 4) {
       // The kept ids compressed in a register and stored as one 16-byte word at out + n (<= k:
       // it overwrites only ids of this group, already read), instead of four dependent stores.
-      const __m128i ids = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cand + k));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + n), _mm_maskz_compress_epi32(static_cast<__mmask8>(bits), ids));
+      const __m128i ids = _mm_loadu_epi32(cand + k);
+      _mm_storeu_epi32(out + n, _mm_maskz_compress_epi32(static_cast<__mmask8>(bits), ids));
       n += static_cast<std::uint32_t>(__builtin_popcount(bits));
       continue;
     }

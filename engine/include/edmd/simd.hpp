@@ -12,9 +12,7 @@
 #include <emmintrin.h>
 #endif
 
-namespace edmd {
-
-namespace simd {
+namespace edmd::simd {
 // Masks are lane vectors (SSE2, AVX2) or mask registers (AVX-512); select(m, a, b) = m ? a : b
 // lane by lane, exactly (bitwise).
 #if defined(__SSE2__)
@@ -112,6 +110,4 @@ using Best = Avx2;
 #elif defined(__SSE2__)
 using Best = Sse2;
 #endif
-}  // namespace simd
-
-}  // namespace edmd
+}  // namespace edmd::simd

@@ -203,9 +203,18 @@ class Simulation {
   // Absolute time of i's shell exit or list expiry (i advanced).
   double shell_time(std::uint32_t i) const noexcept;
   // Earliest event of i (advanced): its shell exit, expiry, or collision with a neighbour.
+  struct NextEvent {
+    double t;
+    std::uint32_t partner;  // i: shell exit or expiry
+  };
   template <bool Grow>
-  void predict_impl(std::uint32_t i) noexcept;
+  NextEvent next_event(std::uint32_t i) const noexcept;
+  void schedule(std::uint32_t i, const NextEvent& e) noexcept;
   void predict(std::uint32_t i) noexcept;
+  // predict(i) then predict(j), with both predictions computed before either is scheduled: two
+  // independent latency chains the CPU can overlap (the calendar's walk, whose early exit is
+  // a coin toss, no longer stands between them). The same updates in the same order.
+  void predict_both(std::uint32_t i, std::uint32_t j) noexcept;
   void rebuild_list(std::uint32_t i);
   void process_pair(std::uint32_t i);
   // Returns true when the run must stop.
