@@ -76,15 +76,55 @@ void NeighbourTable::clear(std::uint32_t i, std::uint32_t expect) {
 }
 
 void NeighbourTable::compact() {
-  std::vector<std::uint32_t> old;
-  old.swap(pool_);
-  const std::vector<std::uint32_t> heads = head_;
-  std::vector<std::uint32_t> counts(heads.size());
-  for (std::size_t i = 0; i < heads.size(); ++i) counts[i] = old[heads[i]] & 0xFFFFu;
-  layout(counts);
-  for (std::size_t i = 0; i < heads.size(); ++i) {
-    std::memcpy(&pool_[head_[i] + 1], &old[heads[i] + 1], counts[i] * sizeof(std::uint32_t));
-    pool_[head_[i]] |= counts[i];
+  // In place, in address order: no second pool (a fresh one per compaction meant a heap grow and
+  // trim and page faults on every word, up to 10% of a run in the kernel), and only the blocks
+  // behind a free one move. The blocks tile [0, size - kPad): a live block's header is
+  // replaced by its owner (its header kept in head_ meanwhile), a free one's by kFreeMark with its
+  // capacity in word 1 (every block has at least two words), so one walk knows each block's
+  // size and owner.
+  constexpr std::uint32_t kFreeMark = 0xFFFFFFFFu;
+  const auto n = static_cast<std::uint32_t>(head_.size());
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t at = head_[i];
+    head_[i] = pool_[at];
+    pool_[at] = i;
+  }
+  for (const auto& f : free_)
+    for (std::uint32_t at : f) {
+      pool_[at + 1] = pool_[at] >> 16;
+      pool_[at] = kFreeMark;
+    }
+  const std::size_t end = pool_.size() - kPad;
+  std::size_t to = 0;
+  for (std::size_t at = 0; at < end;) {
+    if (pool_[at] == kFreeMark) {
+      at += pool_[at + 1] + 1;
+      continue;
+    }
+    const std::uint32_t i = pool_[at], h = head_[i];
+    const std::uint32_t cap = h >> 16, count = h & 0xFFFFu;
+    // A block may shrink to the room a fresh list gets, never grow (it would overwrite the next).
+    const std::uint32_t keep = std::min(cap, room(count));
+    std::memmove(&pool_[to + 1], &pool_[at + 1], count * sizeof(std::uint32_t));
+    pool_[to] = (keep << 16) | count;
+    head_[i] = static_cast<std::uint32_t>(to);
+    to += keep + 1;
+    at += cap + 1;
+  }
+  live_ = to;
+  for (auto& f : free_) f.clear();
+  pool_.resize(to);
+  pool_.resize(to + kPad, 0u);
+  // Room to grow until the next compaction is due (fragmented(): free words up to size / kSlack
+  // + 64), with a little over for lists that lengthen, so that allocate() rarely copies the pool;
+  // a pool left far larger by a transient (lists that lengthened, then shortened) is given back.
+  const std::size_t want = to + to / kSlack + to / (4 * kSlack) + kPad + 64;
+  if (pool_.capacity() < want || pool_.capacity() > want + want / 16) {
+    std::vector<std::uint32_t> grown;
+    grown.reserve(want);
+    advise_huge_pages(grown);
+    grown.assign(pool_.begin(), pool_.end());
+    pool_.swap(grown);
   }
 }
 

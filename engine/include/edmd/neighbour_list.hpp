@@ -140,7 +140,9 @@ class NeighbourTable {
   // Free blocks exceed 1/kSlack of the pool: call compact() at a point where no block pointer is
   // held.
   bool fragmented() const noexcept { return pool_.size() - kPad - live_ > pool_.size() / kSlack + 64; }
-  // Lay the lists out afresh (contents and order kept), each with two spare entries.
+  // Close the gaps of the free blocks in place (contents and order kept; a block with more than
+  // two spare entries shrinks to two). Allocates only if the pool lacks room to grow to the
+  // next compaction.
   void compact();
   std::uint32_t max_capacity() const noexcept;
   std::size_t size() const noexcept { return head_.size(); }
