@@ -166,8 +166,8 @@ class NeighbourTable {
   static constexpr std::size_t kPad = 17;
   // Slack allowed in the pool (free blocks; room reserved when it grows) as a fraction 1/kSlack:
   // the lists are ~40% of the engine's memory, and 1/16 each let them take ~6 bytes per particle
-  // more than they hold (the budget is 200 bytes per particle); compactions at 1/32 cost O(pool)
-  // about twice as often, still a negligible fraction of the run.
+  // more than they hold (the budget is 200 bytes per particle); at 1/32 a compaction (in place,
+  // O(pool)) comes every ~600 collisions at N ~ 6000 and takes ~3% of the run (perf, 2026-12-21).
   static constexpr std::size_t kSlack = 32;
   static std::uint32_t room(std::uint32_t expect) noexcept {
     return ((expect + 2 + kStep - 1) / kStep) * kStep - 1;
