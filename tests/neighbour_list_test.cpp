@@ -9,6 +9,8 @@
 #include <set>
 #include <vector>
 
+#include "edmd/checkpoint.hpp"
+#include "edmd/error.hpp"
 #include "edmd/list_kernel.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/pair_kernel.hpp"
@@ -106,6 +108,63 @@ TEST(NeighbourTable, CompactionTilesTheBlocksWithoutGapsAndKeepsEveryList) {
     model[q].push_back(1000000u + q);
   }
   for (std::uint32_t q = 0; q < n; ++q) ASSERT_EQ(list_of(t, q), model[q]) << "particle " << q;
+}
+
+TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {
+  // compact() walks the blocks in place, so a loaded table must be a tiling of its pool: every
+  // tampered variant of a valid checkpoint is refused with IoError, the valid one loads exactly.
+  NeighbourTable t;
+  t.reset(6);
+  for (std::uint32_t i = 0; i < 6; ++i)
+    for (std::uint32_t j = 0; j < 6; ++j)
+      if (j != i && (i + j) % 2 == 1) t.push(i, j);
+  t.clear(3, 20);  // a free block in the pool
+  ckpt::Writer w0;
+  t.save(w0, "nl/");
+  const ckpt::Reader r0(w0.payload(), "valid");
+  const auto pool = r0.get<std::uint32_t>("nl/pool");
+  const auto head = r0.get<std::uint32_t>("nl/head");
+  const auto fcount = r0.get<std::uint32_t>("nl/free_count");
+  const auto fflat = r0.get<std::uint32_t>("nl/free");
+  const auto live = r0.value<std::uint64_t>("nl/live");
+  ASSERT_FALSE(fflat.empty());
+  auto payload = [&](std::vector<std::uint32_t> p, std::vector<std::uint32_t> h, std::uint64_t l) {
+    ckpt::Writer w;
+    w.put("nl/pool", p);
+    w.put("nl/head", h);
+    w.value("nl/live", l);
+    w.put("nl/free_count", fcount);
+    w.put("nl/free", fflat);
+    return w.payload();
+  };
+  NeighbourTable u;
+  u.load(ckpt::Reader(payload(pool, head, live), "valid"), "nl/", 6);
+  for (std::uint32_t q = 0; q < 6; ++q) EXPECT_EQ(list_of(u, q), list_of(t, q));
+  auto refused = [&](std::vector<std::uint32_t> p, std::vector<std::uint32_t> h, std::uint64_t l) {
+    NeighbourTable v;
+    EXPECT_THROW(v.load(ckpt::Reader(payload(std::move(p), std::move(h), l), "tampered"), "nl/", 6), IoError);
+  };
+  {
+    auto h = head;
+    h[1] = h[0];  // two lists in one block
+    refused(pool, h, live);
+  }
+  {
+    auto h = head;
+    h[0] += 1;  // a list starting inside a block
+    refused(pool, h, live);
+  }
+  {
+    auto p = pool;
+    p[head[0] + 1] = 6;  // a neighbour that is no particle
+    refused(p, head, live);
+  }
+  refused(pool, head, live + 2);  // words in use that the blocks do not hold
+  {
+    auto h = head;
+    h[0] = fflat[0];  // a list in a free block
+    refused(pool, h, live);
+  }
 }
 
 TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {

@@ -234,6 +234,36 @@ void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std:
   bool ok = head.size() == n && pool.size() >= kPad && total == flat.size();
   for (std::size_t i = 0; ok && i < head.size(); ++i) ok = head[i] < pool.size() - kPad;
   for (std::size_t i = 0; ok && i < flat.size(); ++i) ok = flat[i] < pool.size() - kPad;
+  // compact() walks the blocks in place: they must tile the pool exactly, each the start of one
+  // list or one free block of its size class (a free block of at least two words), and every
+  // listed id must be a particle.
+  if (ok) {
+    const std::size_t end = pool.size() - kPad;
+    std::vector<std::uint8_t> kind(end, 0);  // 1: a list's block, 2: a free block
+    for (std::size_t i = 0; ok && i < head.size(); ++i) {
+      ok = kind[head[i]] == 0 && (pool[head[i]] & 0xFFFFu) <= (pool[head[i]] >> 16);
+      kind[head[i]] = 1;
+    }
+    for (std::size_t c = 0, at = 0; ok && c < count.size(); ++c)
+      for (std::uint32_t k = 0; ok && k < count[c]; ++k, ++at) {
+        const std::uint32_t f = flat[at], cap = pool[f] >> 16;
+        ok = kind[f] == 0 && cap >= 1 && size_class(cap) == c;
+        kind[f] = 2;
+      }
+    std::size_t at = 0, blocks = 0, live = 0;
+    while (ok && at < end) {
+      ok = kind[at] != 0;
+      const std::uint32_t cap = pool[at] >> 16;
+      if (ok && kind[at] == 1) {
+        ok = at + cap + 1 <= end;
+        live += cap + 1;
+        for (std::uint32_t k = 1, m = pool[at] & 0xFFFFu; ok && k <= m; ++k) ok = pool[at + k] < n;
+      }
+      at += cap + 1;
+      ++blocks;
+    }
+    ok = ok && at == end && blocks == head.size() + flat.size() && live == r.value<std::uint64_t>(prefix + "live");
+  }
   if (!ok) throw IoError(r.source() + ": checkpoint neighbour lists do not fit this system");
   pool_.reserve(pool.size() + pool.size() / kSlack);
   advise_huge_pages(pool_);
