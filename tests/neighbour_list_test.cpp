@@ -26,12 +26,27 @@ std::vector<std::uint32_t> list_of(const NeighbourTable& t, std::uint32_t i) {
   return std::vector<std::uint32_t>(b + 1, b + 1 + t.count(i));
 }
 
+// compact() slides the blocks down in place: afterwards they must tile one range without a gap
+// or an overlap, each holding its list, and no longer be fragmented.
+void expect_compacted(const NeighbourTable& t) {
+  EXPECT_FALSE(t.fragmented());
+  std::vector<std::pair<const std::uint32_t*, std::uint32_t>> blocks;
+  for (std::uint32_t q = 0; q < t.size(); ++q) {
+    ASSERT_GE(t.capacity(q), t.count(q));
+    blocks.emplace_back(t.block(q), t.capacity(q) + 1);
+  }
+  std::sort(blocks.begin(), blocks.end());
+  for (std::size_t k = 1; k < blocks.size(); ++k)
+    ASSERT_EQ(blocks[k].first, blocks[k - 1].first + blocks[k - 1].second) << "gap or overlap before block " << k;
+}
+
 TEST(NeighbourTable, PushRemoveGrowCompactAgainstAModel) {
   const std::size_t n = 300;
   NeighbourTable t;
   t.reset(n);
   std::vector<std::vector<std::uint32_t>> model(n);
   Rng rng(1);
+  int compactions = 0;
   for (int step = 0; step < 200000; ++step) {
     const auto i = static_cast<std::uint32_t>(rng.uniform() * n);
     const auto j = static_cast<std::uint32_t>(rng.uniform() * n);
@@ -54,60 +69,18 @@ TEST(NeighbourTable, PushRemoveGrowCompactAgainstAModel) {
       m.clear();
     } else if (t.fragmented()) {
       t.compact();
+      ++compactions;
+      expect_compacted(t);
     }
     if (step % 997 == 0) {
       for (std::uint32_t q = 0; q < n; ++q) ASSERT_EQ(list_of(t, q), model[q]) << "particle " << q << " step " << step;
     }
   }
+  EXPECT_GT(compactions, 10);  // the walk ran on many fragmented pools, not once
   t.compact();
+  expect_compacted(t);
   for (std::uint32_t q = 0; q < n; ++q) ASSERT_EQ(list_of(t, q), model[q]);
   EXPECT_GE(t.max_capacity(), 40u);
-}
-
-TEST(NeighbourTable, CompactionTilesTheBlocksWithoutGapsAndKeepsEveryList) {
-  // Fragment the pool (lists of every length, grown, cleared and regrown), then compact: the
-  // blocks must tile one gapless range without overlap, each list unchanged and in a block that
-  // holds it, and the table must stay usable.
-  const std::size_t n = 500;
-  NeighbourTable t;
-  t.reset(n);
-  std::vector<std::vector<std::uint32_t>> model(n);
-  Rng rng(7);
-  for (int step = 0; step < 60000; ++step) {
-    const auto i = static_cast<std::uint32_t>(rng.uniform() * n);
-    auto& m = model[i];
-    if (rng.uniform() < 0.02) {
-      t.clear(i, static_cast<std::uint32_t>(rng.uniform() * 40));
-      m.clear();
-    } else if (m.size() < 50) {
-      const auto j = static_cast<std::uint32_t>(step);  // distinct ids: never already listed
-      t.push(i, j);
-      m.push_back(j);
-    }
-  }
-  // Lists with room to spare (cleared for more than they got), which compaction may shrink.
-  for (std::uint32_t q = 0; q < n; q += 3) {
-    t.clear(q, 30);
-    model[q].assign({q + 1, q + 2});
-    for (std::uint32_t j : model[q]) t.push(q, j);
-  }
-  ASSERT_TRUE(t.fragmented());
-  t.compact();
-  EXPECT_FALSE(t.fragmented());
-  std::vector<std::pair<const std::uint32_t*, std::uint32_t>> blocks;
-  for (std::uint32_t q = 0; q < n; ++q) {
-    ASSERT_EQ(list_of(t, q), model[q]) << "particle " << q;
-    ASSERT_GE(t.capacity(q), t.count(q));
-    blocks.emplace_back(t.block(q), t.capacity(q) + 1);
-  }
-  std::sort(blocks.begin(), blocks.end());
-  for (std::size_t k = 1; k < blocks.size(); ++k)
-    ASSERT_EQ(blocks[k].first, blocks[k - 1].first + blocks[k - 1].second) << "gap or overlap before block " << k;
-  for (std::uint32_t q = 0; q < n; ++q) {
-    t.push(q, 1000000u + q);
-    model[q].push_back(1000000u + q);
-  }
-  for (std::uint32_t q = 0; q < n; ++q) ASSERT_EQ(list_of(t, q), model[q]) << "particle " << q;
 }
 
 TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {

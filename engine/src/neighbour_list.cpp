@@ -33,13 +33,7 @@ std::uint32_t NeighbourTable::allocate(std::uint32_t cap) {
     // The pool ends in kPad words of padding (remove() reads 16 entries past a block start).
     at = static_cast<std::uint32_t>(pool_.size() - kPad);
     // Grow by 1/kSlack, not the vector's doubling: memory follows the lists.
-    if (pool_.size() + cap + 1 > pool_.capacity()) {
-      std::vector<std::uint32_t> grown;
-      grown.reserve(pool_.size() + cap + 1 + pool_.size() / kSlack);
-      advise_huge_pages(grown);
-      grown.assign(pool_.begin(), pool_.end());
-      pool_.swap(grown);
-    }
+    if (pool_.size() + cap + 1 > pool_.capacity()) repool(pool_.size() + cap + 1 + pool_.size() / kSlack);
     pool_.resize(pool_.size() + cap + 1, 0u);
   }
   pool_[at] = cap << 16;
@@ -119,13 +113,15 @@ void NeighbourTable::compact() {
   // + 64), with a little over for lists that lengthen, so that allocate() rarely copies the pool;
   // a pool left far larger by a transient (lists that lengthened, then shortened) is given back.
   const std::size_t want = to + to / kSlack + to / (4 * kSlack) + kPad + 64;
-  if (pool_.capacity() < want || pool_.capacity() > want + want / 16) {
-    std::vector<std::uint32_t> grown;
-    grown.reserve(want);
-    advise_huge_pages(grown);
-    grown.assign(pool_.begin(), pool_.end());
-    pool_.swap(grown);
-  }
+  if (pool_.capacity() < want || pool_.capacity() > want + want / 16) repool(want);
+}
+
+void NeighbourTable::repool(std::size_t capacity) {
+  std::vector<std::uint32_t> grown;
+  grown.reserve(capacity);
+  advise_huge_pages(grown);
+  grown.assign(pool_.begin(), pool_.end());
+  pool_.swap(grown);
 }
 
 std::uint32_t NeighbourTable::max_capacity() const noexcept {
@@ -229,6 +225,7 @@ void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std:
   auto head = r.get<std::uint32_t>(prefix + "head");
   const auto count = r.get<std::uint32_t>(prefix + "free_count");
   const auto flat = r.get<std::uint32_t>(prefix + "free");
+  const auto live_words = r.value<std::uint64_t>(prefix + "live");
   std::size_t total = 0;
   for (auto c : count) total += c;
   bool ok = head.size() == n && pool.size() >= kPad && total == flat.size();
@@ -262,14 +259,13 @@ void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std:
       at += cap + 1;
       ++blocks;
     }
-    ok = ok && at == end && blocks == head.size() + flat.size() && live == r.value<std::uint64_t>(prefix + "live");
+    ok = ok && at == end && blocks == head.size() + flat.size() && live == live_words;
   }
   if (!ok) throw IoError(r.source() + ": checkpoint neighbour lists do not fit this system");
-  pool_.reserve(pool.size() + pool.size() / kSlack);
-  advise_huge_pages(pool_);
-  pool_.assign(pool.begin(), pool.end());
+  pool_.swap(pool);
+  repool(pool_.size() + pool_.size() / kSlack);
   head_.assign(head.begin(), head.end());
-  live_ = r.value<std::uint64_t>(prefix + "live");
+  live_ = live_words;
   free_.assign(count.size(), {});
   std::size_t at = 0;
   for (std::size_t c = 0; c < count.size(); ++c) {

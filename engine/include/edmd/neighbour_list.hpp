@@ -161,6 +161,8 @@ class NeighbourTable {
   // returns the new header.
   std::uint32_t move(std::uint32_t i, std::uint32_t cap);
   std::uint32_t allocate(std::uint32_t cap);
+  // pool_'s contents into fresh storage of this capacity (huge pages advised before the first touch).
+  void repool(std::size_t capacity);
   // Blocks grow in steps of kStep words; a fresh list gets one spare entry.
   static constexpr std::uint32_t kStep = 2;
   static constexpr std::size_t kPad = 17;
