@@ -138,6 +138,20 @@ TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {
     h[0] = fflat[0];  // a list in a free block
     refused(pool, h, live);
   }
+  {
+    // One list of 65535 entries in a block of capacity 65535 tiles its pool, but its header is
+    // all ones, compact()'s mark of a free block: refused.
+    std::vector<std::uint32_t> p(65536 + 17, 0u);
+    p[0] = 0xFFFFFFFFu;
+    ckpt::Writer w;
+    w.put("nl/pool", p);
+    w.put("nl/head", std::vector<std::uint32_t>{0u});
+    w.value("nl/live", std::uint64_t{65536});
+    w.put("nl/free_count", std::vector<std::uint32_t>{});
+    w.put("nl/free", std::vector<std::uint32_t>{});
+    NeighbourTable v;
+    EXPECT_THROW(v.load(ckpt::Reader(w.payload(), "all-ones header"), "nl/", 1), IoError);
+  }
 }
 
 TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {
@@ -148,6 +162,16 @@ TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {
   EXPECT_EQ(list_of(t, 0), (std::vector<std::uint32_t>{1, 2, 3}));
   t.remove(0, 1);
   EXPECT_EQ(list_of(t, 0), (std::vector<std::uint32_t>{3, 2}));
+}
+
+TEST(NeighbourTable, AListBeyondTheHeadersCapacityIsAnError) {
+  // Count and capacity share a 32-bit header whose all-ones value marks free blocks in
+  // compact(): capacity 65533 is the largest a block gets, a list that needs more is refused.
+  NeighbourTable t;
+  t.reset(2);
+  t.clear(0, 65532);
+  EXPECT_EQ(t.capacity(0), 65533u);
+  EXPECT_THROW(t.clear(1, 65534), PhysicsError);
 }
 
 // Every centre that comes within reach of the query point at some time of the window, through
