@@ -211,11 +211,12 @@ class CentreGrid {
   void remove(std::uint32_t c, std::uint32_t i) noexcept;
   std::uint32_t count(std::uint32_t c) const noexcept { return b_[static_cast<std::size_t>(c) * words_]; }
   // Appends the members of cell c at out (room for count + 2 per_block() needed); returns the
-  // count. Per is per_block() as a constant (query() dispatches on it). The first two blocks are
-  // copied without looking at the count, which is a coin toss at the occupancies used (1.3-3.4
-  // per cell: 15% of the cells of 2-id blocks overflow into a second block); a cell without a
-  // chain links to block 0, whose copy lands beyond the count. Only chains of three or more
-  // blocks take a branch.
+  // count. Per is per_block() as a constant (query() dispatches on it). With 2-id blocks the
+  // first two are copied without looking at the count, which is a coin toss there (1.3-1.8 per
+  // cell: 15% of the cells overflow into a second block); a cell without a chain links to block
+  // 0, whose copy lands beyond the count. Larger blocks rarely overflow (6 ids at a mean of
+  // ~3.1), so their second block is copied only when used: a predicted branch, +0.7% elastic
+  // nu = 0.40 (2026-12-21, simultaneous pairs). Only chains of three or more blocks loop.
   template <std::uint32_t Per>
   std::uint32_t copy_members(std::uint32_t c, std::uint32_t* out) const noexcept {
     constexpr std::size_t kWords = Per + 2;
@@ -223,7 +224,8 @@ class CentreGrid {
     const std::uint32_t n = b[0];
     const std::uint32_t* b2 = &b_[static_cast<std::size_t>(b[1]) * kWords];
     for (std::uint32_t q = 0; q < Per; ++q) out[q] = b[2 + q];
-    for (std::uint32_t q = 0; q < Per; ++q) out[Per + q] = b2[2 + q];
+    if (Per <= 2 || n > Per)
+      for (std::uint32_t q = 0; q < Per; ++q) out[Per + q] = b2[2 + q];
     if (n > 2 * Per) [[unlikely]] {
       std::uint32_t left = n - 2 * Per;
       out += std::size_t{2} * Per;
