@@ -260,7 +260,11 @@ std::uint32_t Simulation::collect_neighbours(std::uint32_t i) {
   std::size_t nc = grid_.query(q, scratch_);
   std::uint32_t* buf = scratch_.data();
   const Centre* cpre = centre_.data();
-  for (std::size_t k = 0; k < nc; ++k) __builtin_prefetch(cpre + buf[k]);
+  // Large N: the candidates' centres are cache misses, started all at once. Below ~32k particles
+  // the centres (16 bytes each) stay in L2 and the prefetches only cost instructions: +0.2..+1.5%
+  // without them at N = 6112 / 8862 (2026-12-21, simultaneous A/B pairs).
+  if (centre_.size() > 32768)
+    for (std::size_t k = 0; k < nc; ++k) __builtin_prefetch(cpre + buf[k]);
   if (grid_.small()) {
     std::sort(buf, buf + nc);
     nc = static_cast<std::size_t>(std::unique(buf, buf + nc) - buf);
