@@ -378,7 +378,7 @@ void scaling(std::size_t nmax, double cpp) {
   fmt::print("| N | ns/coll (CPU) | ratio to smallest N | rebuilds/coll | stale/coll | mean list | engine bytes/particle | "
              "peak RSS (MB) |\n|---|---|---|---|---|---|---|---|\n");
   double first = 0;
-  for (int m : {6, 14, 29, 63}) {
+  for (int m : {6, 13, 14, 29, 63}) {  // 13: N = 8788, the size of issue 6's reference rates
     const std::size_t n = 4 * static_cast<std::size_t>(m) * m * m;
     if (n > nmax) break;
     // An FCC lattice at the state point with Maxwellian velocities (the tests' configurations).

@@ -4,6 +4,7 @@
 // scalars, and that attaching observers leaves the trajectory bit for bit unchanged.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -11,6 +12,8 @@
 #include <numbers>
 #include <vector>
 
+#include "edmd/checkpoint.hpp"
+#include "edmd/error.hpp"
 #include "edmd/lees_edwards.hpp"
 #include "edmd/observers/cn.hpp"
 #include "edmd/observers/corr.hpp"
@@ -486,6 +489,37 @@ TEST(Cn, PairMemoryForgetsPairsOlderThanTheTimeUnit) {
   double s = 0.0;
   for (std::size_t k = 0; k < in.density.size(); ++k) s += in.density[k] * cn.bin_width();
   EXPECT_NEAR(s, 1.0, 1e-12);
+}
+
+TEST(Cn, CheckpointWithAPartnerThatIsNoParticleIsRefused) {
+  const Box box{{10.0, 10.0, 10.0}, 1.0};
+  CnParams cp;
+  cp.calibration_collisions = 1;
+  const ObserverContext ctx = context(box, 4, 1000);
+  CnObserver cn(ctx, cp);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    Collision c;
+    c.i = k;
+    c.j = k + 1;
+    c.t = 0.1 * (k + 1);
+    c.cn = -1.0;
+    cn.on_collision(c);
+  }
+  ckpt::Writer w;
+  cn.save_state(w, "cn/");
+  {
+    CnObserver back(ctx, cp);
+    EXPECT_NO_THROW(back.load_state(ckpt::Reader(w.payload(), "valid"), "cn/"));
+  }
+  const ckpt::Reader r(w.payload(), "valid");
+  ASSERT_TRUE(r.has("cn/slot_partner"));
+  auto partner = r.get<std::uint32_t>("cn/slot_partner");
+  const auto used = std::find_if(partner.begin(), partner.end(), [](std::uint32_t p) { return p != 0xFFFFFFFFu; });
+  ASSERT_NE(used, partner.end());
+  *used = 4;  // no particle of 4
+  w.put("cn/slot_partner", partner);  // the last entry of a key is the one read
+  CnObserver tampered(ctx, cp);
+  EXPECT_THROW(tampered.load_state(ckpt::Reader(w.payload(), "tampered"), "cn/"), IoError);
 }
 
 TEST(Registry, KnowsTheFiveObserversAndRejectsOthers) {

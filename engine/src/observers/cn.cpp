@@ -275,9 +275,13 @@ void CnObserver::load_extra(const ckpt::Reader& r, const std::string& prefix) {
   const auto over_t = r.get<double>(prefix + "overflow_time");
   std::size_t total = 0;
   for (const auto c : count) total += c;
+  // A partner beyond the particles cannot come from a run of this system (corrupt or foreign state).
+  const auto n = static_cast<std::uint32_t>(slots_.size());
+  const bool ids_ok = std::all_of(partner.begin(), partner.end(), [n](std::uint32_t p) { return p == kEmpty || p < n; }) &&
+                      std::all_of(over_partner.begin(), over_partner.end(), [n](std::uint32_t p) { return p < n; });
   if (partner.size() != slots_.size() * kSlots || tin.size() != partner.size() || count.size() != slots_.size() ||
       pflags.size() != pc.size() || pblock.size() != pc.size() || total != over_partner.size() ||
-      total != over_t.size())
+      total != over_t.size() || !ids_ok)
     throw IoError(r.source() + ": checkpoint state of the cn observer does not fit this run");
   pending_.clear();
   for (std::size_t k = 0; k < pc.size(); ++k)
