@@ -88,7 +88,8 @@ void CnObserver::on_collision(const Collision& c) {
   }
   bool interval = true;  // the pair did not collide within the memory time (or never)
   bool found = false;
-  if (hit == 0 && overflows(lo)) {  // rare: only owners whose lines were both full
+  // overflows() first: rarely true, so predicted; hit == 0 is a coin toss (new or forgotten pairs).
+  if (overflows(lo) && hit == 0) {  // rare: only owners whose lines were both full
     for (auto& e : overflow_[lo])
       if (e.partner == hi) {
         interval = t - e.t > memory_;
