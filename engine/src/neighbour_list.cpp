@@ -86,7 +86,8 @@ void NeighbourTable::compact() {
   // kFreeMark (a live header never is: count <= cap < 2^16 - 1) with its capacity in word 1
   // (every block has at least two words). The walk from block to block then reads only the
   // pool, in order: with the header kept in head_ instead, every step waited for a random load
-  // of head_ (at N = 10^6: 23 ms of a ~45 ms compaction, 1.7 of 2.2 s in the scaling run).
+  // of head_ (the compactions of pools above 10^6 words in one `edmd_bench --scaling` run, N =
+  // 97 556 and 10^6: 1.7 of their 2.2 s in that walk, 0.5 s in this one).
   constexpr std::uint32_t kFreeMark = 0xFFFFFFFFu;
   const auto n = static_cast<std::uint32_t>(head_.size());
   for (std::uint32_t i = 0; i < n; ++i) {
