@@ -152,6 +152,20 @@ TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {
     NeighbourTable v;
     EXPECT_THROW(v.load(ckpt::Reader(w.payload(), "all-ones header"), "nl/", 1), IoError);
   }
+  {
+    // A list block of one word (capacity 0) followed by one of two words tiles its pool, but
+    // compact() would park the first list's owner in the second block's header: refused.
+    std::vector<std::uint32_t> p(3 + 17, 0u);
+    p[1] = 1u << 16;
+    ckpt::Writer w;
+    w.put("nl/pool", p);
+    w.put("nl/head", std::vector<std::uint32_t>{0u, 1u});
+    w.value("nl/live", std::uint64_t{3});
+    w.put("nl/free_count", std::vector<std::uint32_t>{});
+    w.put("nl/free", std::vector<std::uint32_t>{});
+    NeighbourTable v;
+    EXPECT_THROW(v.load(ckpt::Reader(w.payload(), "one-word block"), "nl/", 2), IoError);
+  }
 }
 
 TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {

@@ -25,8 +25,8 @@ void NeighbourTable::layout(const std::vector<std::uint32_t>& expect) {
 }
 
 std::uint32_t NeighbourTable::allocate(std::uint32_t cap) {
-  // Count and capacity share the header's 32 bits, and all ones marks a free block in compact().
-  if (cap >= 0xFFFFu) throw PhysicsError("a neighbour list outgrew 65533 entries (list range far too long for the density)");
+  if (!valid_capacity(cap))
+    throw PhysicsError("a neighbour list outgrew 65533 entries (list range far too long for the density)");
   const std::uint32_t cls = size_class(cap);
   std::uint32_t at;
   if (cls < free_.size() && !free_[cls].empty()) {
@@ -247,20 +247,19 @@ void NeighbourTable::load(const ckpt::Reader& r, const std::string& prefix, std:
   for (std::size_t i = 0; ok && i < head.size(); ++i) ok = head[i] < pool.size() - kPad;
   for (std::size_t i = 0; ok && i < flat.size(); ++i) ok = flat[i] < pool.size() - kPad;
   // compact() walks the blocks in place: they must tile the pool exactly, each the start of one
-  // list or one free block of its size class (a free block of at least two words), and every
-  // listed id must be a particle.
+  // list or one free block of its size class, every block of a valid capacity, and every listed
+  // id must be a particle.
   if (ok) {
     const std::size_t end = pool.size() - kPad;
     std::vector<std::uint8_t> kind(end, 0);  // 1: a list's block, 2: a free block
     for (std::size_t i = 0; ok && i < head.size(); ++i) {
-      // (cap < 2^16 - 1: a header of all ones is compact()'s mark of a free block)
-      ok = kind[head[i]] == 0 && (pool[head[i]] & 0xFFFFu) <= (pool[head[i]] >> 16) && (pool[head[i]] >> 16) < 0xFFFFu;
+      ok = kind[head[i]] == 0 && (pool[head[i]] & 0xFFFFu) <= (pool[head[i]] >> 16) && valid_capacity(pool[head[i]] >> 16);
       kind[head[i]] = 1;
     }
     for (std::size_t c = 0, at = 0; ok && c < count.size(); ++c)
       for (std::uint32_t k = 0; ok && k < count[c]; ++k, ++at) {
         const std::uint32_t f = flat[at], cap = pool[f] >> 16;
-        ok = kind[f] == 0 && cap >= 1 && size_class(cap) == c;
+        ok = kind[f] == 0 && valid_capacity(cap) && size_class(cap) == c;
         kind[f] = 2;
       }
     std::size_t at = 0, blocks = 0, live = 0;

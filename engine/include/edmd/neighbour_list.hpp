@@ -171,6 +171,10 @@ class NeighbourTable {
   // more than they hold (the budget is 200 bytes per particle); at 1/32 a compaction (in place,
   // O(pool)) comes every ~600 collisions at N ~ 6000 and takes ~3% of the run (perf, 2026-12-21).
   static constexpr std::size_t kSlack = 32;
+  // Capacities a block may have: at least one entry (compact() parks the owner in word 1), at
+  // most 65533 (count and capacity share the 32-bit header, and all ones marks a free block).
+  static constexpr std::uint32_t kMaxCapacity = 0xFFFDu;
+  static bool valid_capacity(std::uint32_t cap) noexcept { return cap >= 1 && cap <= kMaxCapacity; }
   static std::uint32_t room(std::uint32_t expect) noexcept {
     return ((expect + 2 + kStep - 1) / kStep) * kStep - 1;
   }
