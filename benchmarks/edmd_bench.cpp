@@ -32,6 +32,7 @@
 //              [--observers] [--obs-repeat 5] [--obs-cpp 200] [--obs-case SUBSTRING]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
 //              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]
+//              [--order prepared|random|morton]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -83,6 +84,41 @@ std::string load_average() {
 EngineTuning g_tuning;
 bool g_tuned = false;
 
+// --order: the memory order of the particles handed to the engine (the physical state is the
+// same: a relabelling after the velocities are drawn). "prepared" keeps the order the start
+// came in (the LS compression's random insertion order for the workload, the FCC lattice's
+// row order for the scaling table); "random" shuffles it; "morton" sorts along a Z-order curve
+// over cells of ~1 sigma, so that particles near in space are near in memory.
+enum class Order { prepared, random, morton };
+Order g_order = Order::prepared;
+
+const char* order_name(Order o) {
+  return o == Order::random ? "random" : o == Order::morton ? "morton" : "prepared";
+}
+
+void reorder(const Box& box, std::vector<Particle>& p, Rng& rng) {
+  if (g_order == Order::prepared || p.size() < 2) return;
+  std::vector<std::pair<std::uint64_t, std::size_t>> key(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    std::uint64_t c = 0;
+    if (g_order == Order::random) {
+      c = static_cast<std::uint64_t>(rng.uniform() * 0x1p53);
+    } else {
+      // x in [0, Lx), y in [0, Ly), z in [-Lz/2, Lz/2) (clamped against round-off): 21 bits each.
+      auto cell = [](double r) { return static_cast<std::uint64_t>(std::clamp(std::floor(r), 0.0, 2097151.0)); };
+      const std::uint64_t q[3] = {cell(p[k].x), cell(p[k].y), cell(p[k].z + 0.5 * box.L[2])};
+      for (int b = 20; b >= 0; --b)
+        for (const std::uint64_t qd : q) c = (c << 1) | ((qd >> b) & 1u);
+    }
+    key[k] = {c, k};
+  }
+  std::sort(key.begin(), key.end());  // ties by the old index: deterministic
+  // Not std::stable_sort on the records: its buffer ignores Particle's 64-byte alignment.
+  std::vector<Particle> q(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) q[k] = p[key[k].second];
+  p = std::move(q);
+}
+
 
 double mean_list(const Simulation& sim) {
   double nb = 0;
@@ -108,6 +144,7 @@ Measure once(const Case& k, double cpp, std::uint64_t seed) {
   Rng rng(seed);
   auto p = compress_lubachevsky_stillinger(box, particle_count(box, k.nu), rng, 0.05);
   impose_shear_flow(box, p, k.rate > 0 ? 100.0 : 1.0, rng);
+  reorder(box, p, rng);
   Simulation sim(box, std::move(p), DynamicsParams{.restitution = k.e});
   if (g_tuned) sim.set_tuning(g_tuning);
   const std::size_t n = sim.size();
@@ -145,8 +182,8 @@ void workload(int repeat, double cpp, const std::string& only) {
       {"sheared e=0.70 nu=0.58", 0.58, 0.70, 1.0, {20, 10, 40}},
   };
   fmt::print("Workload: 20x10x40, production of {} collisions per particle after relaxation, scalar observers on, "
-             "median of {} seeds. Load average at start: {}\n\n",
-             cpp, repeat, load_average());
+             "median of {} seeds, particle order {}. Load average at start: {}\n\n",
+             cpp, repeat, order_name(g_order), load_average());
   fmt::print("| case | N | M coll/s (CPU) | M coll/s (wall) | ns/coll (CPU) | stale/coll | rebuilds/coll | "
              "of which expiries | frame shifts/coll | boundary/coll | candidates/rebuild | mean list | "
              "engine bytes/particle (largest of the seeds) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -373,8 +410,8 @@ void observer_costs(int repeat, double cpp, const std::string& only) {
 
 void scaling(std::size_t nmax, double cpp) {
   fmt::print("Scaling: elastic, periodic cubic box, nu = 0.40 from FCC (20 collisions per particle of warm-up), "
-             "{} collisions per particle timed. Load average at start: {}\n\n",
-             cpp, load_average());
+             "{} collisions per particle timed, particle order {}. Load average at start: {}\n\n",
+             cpp, order_name(g_order), load_average());
   fmt::print("| N | ns/coll (CPU) | ratio to smallest N | rebuilds/coll | stale/coll | mean list | engine bytes/particle | "
              "peak RSS (MB) |\n|---|---|---|---|---|---|---|---|\n");
   double first = 0;
@@ -386,6 +423,7 @@ void scaling(std::size_t nmax, double cpp) {
     Rng rng(7);
     auto p = test::fcc(box, m, rng);
     test::thermalise(box, p, 1.0, rng);
+    reorder(box, p, rng);
     Simulation sim(box, std::move(p), DynamicsParams{});
     if (g_tuned) sim.set_tuning(g_tuning);
     sim.run(StopCondition{.collisions = 20 * n / 2});
@@ -437,6 +475,16 @@ int main(int argc, char** argv) {
     else if (arg("--obs-cpp")) obs_cpp = std::atof(argv[++a]);
     else if (arg("--scaling-max")) scaling_max = static_cast<std::size_t>(std::atof(argv[++a]));
     else if (arg("--scaling-cpp")) scaling_cpp = std::atof(argv[++a]);
+    else if (arg("--order")) {
+      const std::string o = argv[++a];
+      if (o == "prepared") g_order = Order::prepared;
+      else if (o == "random") g_order = Order::random;
+      else if (o == "morton") g_order = Order::morton;
+      else {
+        fmt::print(stderr, "edmd_bench: --order must be prepared, random or morton, not '{}'\n", o);
+        return 2;
+      }
+    }
     else if (arg("--skin")) {
       g_tuning.skin = std::atof(argv[++a]);
       g_tuned = true;
@@ -456,7 +504,8 @@ int main(int argc, char** argv) {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
                  "                  [--observers] [--obs-repeat R] [--obs-cpp C] [--obs-case SUBSTRING]\n"
-                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n");
+                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n"
+                 "                  [--order prepared|random|morton]\n");
       return 2;
     }
   }
