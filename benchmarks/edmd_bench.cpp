@@ -32,7 +32,7 @@
 //              [--observers] [--obs-repeat 5] [--obs-cpp 200] [--obs-case SUBSTRING]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
 //              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]
-//              [--order prepared|random|morton]
+//              [--order prepared|random|morton] [--start theory|hot]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -56,6 +56,7 @@
 #include "edmd/prepare.hpp"
 #include "edmd/isa_dispatch.hpp"
 #include "edmd/simulation.hpp"
+#include "edmd/theory.hpp"
 #include "edmd/version.hpp"
 #include "test_configs.hpp"
 
@@ -91,6 +92,20 @@ bool g_tuned = false;
 // over cells of ~1 sigma, so that particles near in space are near in memory.
 enum class Order { prepared, random, morton };
 Order g_order = Order::prepared;
+
+// --start: the temperature the sheared states start from before their relaxation. "theory" (the
+// default, as the workflow's runs: `edmd run --temperature theory`) the Garzo-Dufty steady
+// temperature, so that the fixed relaxation (20 strain units for the workload, 30 for the observer
+// costs) ends in the steady state; "hot" the paper's T0 = 100, whose relaxation takes up to ~1000
+// strain units at e = 0.92 (the benchmarks before 2026-12-21 evening measured its hot transient).
+enum class Start { theory, hot };
+Start g_start = Start::theory;
+
+double start_temperature(double nu, double e, double rate) {
+  if (rate == 0.0) return 1.0;
+  if (g_start == Start::hot || e >= 1.0) return 100.0;
+  return theory::steady_temperature(nu, e, theory::g0_torquato(nu), rate);
+}
 
 const char* order_name(Order o) {
   return o == Order::random ? "random" : o == Order::morton ? "morton" : "prepared";
@@ -143,7 +158,7 @@ Measure once(const Case& k, double cpp, std::uint64_t seed) {
   const Box box{k.box, k.rate};
   Rng rng(seed);
   auto p = compress_lubachevsky_stillinger(box, particle_count(box, k.nu), rng, 0.05);
-  impose_shear_flow(box, p, k.rate > 0 ? 100.0 : 1.0, rng);
+  impose_shear_flow(box, p, start_temperature(k.nu, k.e, k.rate), rng);
   reorder(box, p, rng);
   Simulation sim(box, std::move(p), DynamicsParams{.restitution = k.e});
   if (g_tuned) sim.set_tuning(g_tuning);
@@ -182,8 +197,10 @@ void workload(int repeat, double cpp, const std::string& only) {
       {"sheared e=0.70 nu=0.58", 0.58, 0.70, 1.0, {20, 10, 40}},
   };
   fmt::print("Workload: 20x10x40, production of {} collisions per particle after relaxation, scalar observers on, "
-             "median of {} seeds, particle order {}. Load average at start: {}\n\n",
-             cpp, repeat, order_name(g_order), load_average());
+             "median of {} seeds, particle order {}, sheared states started at T0 = {} (20 strain units of "
+             "relaxation). Load average at start: {}\n\n",
+             cpp, repeat, order_name(g_order), g_start == Start::hot ? "100" : "the kinetic theory's steady T",
+             load_average());
   fmt::print("| case | N | M coll/s (CPU) | M coll/s (wall) | ns/coll (CPU) | stale/coll | rebuilds/coll | "
              "of which expiries | frame shifts/coll | boundary/coll | candidates/rebuild | mean list | "
              "engine bytes/particle (largest of the seeds) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -252,7 +269,7 @@ RelaxedState relaxed_state(double nu, double e, std::uint64_t seed, double relax
   s.box = Box{{20, 10, 40}, 1.0};
   Rng rng(seed);
   auto p = compress_lubachevsky_stillinger(s.box, particle_count(s.box, nu), rng, 0.02);
-  impose_shear_flow(s.box, p, 100.0, rng);
+  impose_shear_flow(s.box, p, start_temperature(nu, e, s.box.shear_rate), rng);
   Simulation sim(s.box, std::move(p), DynamicsParams{.restitution = e});
   sim.run(StopCondition{.time = relax});
   const double t0 = sim.time();
@@ -361,10 +378,10 @@ void observer_costs(int repeat, double cpp, const std::string& only) {
     });
   fmt::print("Observer costs: 20x10x40, Lees–Edwards, gammadot = 1, e = 0.92; production of {} collisions per "
              "particle as in `edmd run` (50 blocks, 20 samples per block), observers at their defaults; every "
-             "configuration starts from the same relaxed state (seed 1, 30 strain units + 10 collisions per "
-             "particle); configurations interleaved, median of {} repeats (CPU time of this thread). "
+             "configuration starts from the same relaxed state (seed 1, T0 = {}, 30 strain units + 10 collisions "
+             "per particle); configurations interleaved, median of {} repeats (CPU time of this thread). "
              "Load average at start: {}\n\n",
-             cpp, repeat, load_average());
+             cpp, g_start == Start::hot ? "100" : "the kinetic theory's steady T", repeat, load_average());
   fmt::print("| nu | configuration | snapshots/run | ns/coll (CPU) | cost vs off | (range over repeats) | min vs min | "
              "extra per snapshot (ms) | extra per collision (ns) | final state, event hash = off's |\n"
              "|---|---|---|---|---|---|---|---|---|---|\n");
@@ -475,7 +492,15 @@ int main(int argc, char** argv) {
     else if (arg("--obs-cpp")) obs_cpp = std::atof(argv[++a]);
     else if (arg("--scaling-max")) scaling_max = static_cast<std::size_t>(std::atof(argv[++a]));
     else if (arg("--scaling-cpp")) scaling_cpp = std::atof(argv[++a]);
-    else if (arg("--order")) {
+    else if (arg("--start")) {
+      const std::string o = argv[++a];
+      if (o == "theory") g_start = Start::theory;
+      else if (o == "hot") g_start = Start::hot;
+      else {
+        fmt::print(stderr, "edmd_bench: --start must be theory or hot, not '{}'\n", o);
+        return 2;
+      }
+    } else if (arg("--order")) {
       const std::string o = argv[++a];
       if (o == "prepared") g_order = Order::prepared;
       else if (o == "random") g_order = Order::random;
@@ -505,7 +530,7 @@ int main(int argc, char** argv) {
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
                  "                  [--observers] [--obs-repeat R] [--obs-cpp C] [--obs-case SUBSTRING]\n"
                  "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n"
-                 "                  [--order prepared|random|morton]\n");
+                 "                  [--order prepared|random|morton] [--start theory|hot]\n");
       return 2;
     }
   }

@@ -117,6 +117,35 @@ TEST(Conservation, NoPairCloserThanSigma) {
   }
 }
 
+// A Simulation started from another one's synchronised particles, time and offset holds the same
+// state: the records' local times (the first engine's clock, not re-based here since it takes no
+// samples) must not move them. Without the reset in the constructor every particle went back
+// along its path by v t (and the restarted flow ran ~5x hotter).
+TEST(Restart, FromAnotherSimulationsParticlesKeepsTheState) {
+  const Box box{{12, 8, 16}, 1.0};
+  Simulation a(box, prepared(box, 0.30, 5, 1.0), DynamicsParams{.restitution = 0.9});
+  a.run(StopCondition{.time = 7.5});
+  a.synchronise();
+  ASSERT_GT(a.particles()[0].t, 1.0);  // what the constructor has to ignore
+  const double ke = peculiar_ke(a);
+  Simulation b(box, a.particles(), DynamicsParams{.restitution = 0.9}, a.time(), a.delta());
+  b.synchronise();
+  EXPECT_EQ(b.time(), a.time());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(b.particles()[i].x, a.particles()[i].x) << i;
+    EXPECT_EQ(b.particles()[i].y, a.particles()[i].y) << i;
+    EXPECT_EQ(b.particles()[i].z, a.particles()[i].z) << i;
+  }
+  EXPECT_GT(min_distance_brute_force(b), 1.0 - 1e-9);
+  // The same flow afterwards: both run on (different list histories, so not bit for bit) and
+  // keep the same temperature within the fluctuations of a short run.
+  a.run(StopCondition{.time = a.time() + 2.0});
+  b.run(StopCondition{.time = b.time() + 2.0});
+  a.synchronise();
+  b.synchronise();
+  EXPECT_NEAR(peculiar_ke(b) / peculiar_ke(a), 1.0, 0.15) << "kinetic energy at the restart " << ke;
+}
+
 TEST(Preparation, CompressionReachesDensePackingWithoutOverlap) {
   const Box box{{12.0, 12.0, 12.0}, 0.0};
   Rng rng(5);

@@ -39,6 +39,11 @@ Simulation::Simulation(const Box& box, std::vector<Particle> particles, const Dy
       le_(box, box.shear_rate != 0.0 ? delta0 : 0.0) {
   if (p_.size() >= UINT32_MAX - 1) throw InputError("too many particles for 32-bit indices");
   check_params(params);
+  // The records are positions and velocities at t0, whatever local times they carry: the
+  // particles() of another Simulation hold times on that one's internal clock (not re-based
+  // without samples), which this clock, starting at 0, would read as a shift of every particle by
+  // -v t back along its path (an overlapping, hot state; the observer benchmark started from one).
+  for (auto& a : p_) a.t = 0.0;
   for (int d = 0; d < 3; ++d) inv_l_[d] = 1.0 / box_.L[d];
   {
     std::vector<Particle> q;  // the particles into storage with huge pages (large N)

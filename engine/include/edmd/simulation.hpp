@@ -100,8 +100,9 @@ class Reader;
 
 class Simulation {
  public:
-  // Particles are in the primary box (wrapped on entry); t0 is the absolute start time and
-  // delta0 the Lees–Edwards offset at t0.
+  // Particles are in the primary box (wrapped on entry) at t0, the absolute start time (their
+  // local times are ignored, so another Simulation's particles() after synchronise() will do);
+  // delta0 is the Lees–Edwards offset at t0.
   Simulation(const Box& box, std::vector<Particle> particles, const DynamicsParams& params,
              double t0 = 0.0, double delta0 = 0.0);
 
