@@ -143,6 +143,13 @@ TEST_F(Cli, FromContinuesTheFinalConfiguration) {
   edmd::io::H5Reader ra(file("a.h5")), rb(file("b.h5"));
   EXPECT_EQ(ra.attr_int("/parameters", "N"), rb.attr_int("/parameters", "N"));
   EXPECT_GT(rb.attr_double("/particles/all/box", "time"), ra.attr_double("/particles/all/box", "time"));
+  // The same flow, not a scrambled copy of it: a start that misplaced the particles (e.g. moved along
+  // their paths by a stale clock: every particle at a z whose mean flow is not its own) would begin
+  // the relaxation tens of times hotter than the state it continues.
+  const double t_a = ra.read_scalar("/results/temperature");
+  const auto t_b = rb.read_doubles("/observables/relaxation/block_temperature/value");
+  ASSERT_FALSE(t_b.empty());
+  EXPECT_NEAR(t_b.front() / t_a, 1.0, 0.25) << "T at the end of a " << t_a << ", first block of b " << t_b.front();
   // A contradicting box is refused.
   const Result bad = sh("run --nu 0.35 --e 0.9 --box 6,5,8 --relax 1 --collisions-per-particle 5 --quiet --from " +
                         file("a.h5") + " --out " + file("c.h5"));
