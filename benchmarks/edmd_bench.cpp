@@ -55,8 +55,8 @@
 #include "edmd/observers/scalars.hpp"
 #include "edmd/prepare.hpp"
 #include "edmd/isa_dispatch.hpp"
+#include "edmd/run.hpp"
 #include "edmd/simulation.hpp"
-#include "edmd/theory.hpp"
 #include "edmd/version.hpp"
 #include "test_configs.hpp"
 
@@ -101,10 +101,14 @@ Order g_order = Order::prepared;
 enum class Start { theory, hot };
 Start g_start = Start::theory;
 
+// T0 as `edmd run` chooses it (initial_temperature): 1 unsheared, 100 or the theory's steady T sheared.
 double start_temperature(double nu, double e, double rate) {
-  if (rate == 0.0) return 1.0;
-  if (g_start == Start::hot || e >= 1.0) return 100.0;
-  return theory::steady_temperature(nu, e, theory::g0_torquato(nu), rate);
+  RunParams p;
+  p.nu = nu;
+  p.restitution = e;
+  p.shear_rate = rate;
+  p.initial_temperature_from_theory = g_start == Start::theory && rate != 0.0 && e < 1.0;
+  return initial_temperature(p);
 }
 
 const char* order_name(Order o) {
