@@ -65,7 +65,7 @@ set_target_properties(edmd_lib PROPERTIES OUTPUT_NAME edmd)
 
 # The x86-64-v4 build (AVX-512; PREFETCHW, which every AVX-512 CPU has): `edmd` runs it in its
 # place on a CPU that supports it (include/edmd/isa_dispatch.hpp), 5-7% faster per collision on
-# the benchmark machine (README, Speed), with the same results bit for bit (tests/isa_variant_test.sh).
+# the benchmark machine (benchmarks/LOG.md), with the same results bit for bit (tests/isa_variant_test.sh).
 include(CheckCXXCompilerFlag)
 set(EDMD_ISA_FLAGS -march=x86-64-v4 -mprfchw)
 set(EDMD_ISA_POSSIBLE OFF)

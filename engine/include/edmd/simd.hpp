@@ -104,7 +104,7 @@ struct Avx512 {
 #endif
 
 // The width the kernels use: four lanes in the x86-64-v4 build (eight measured slower at ~12
-// partners per list: README, Speed), two in the baseline.
+// partners per list: benchmarks/LOG.md), two in the baseline.
 #if defined(__AVX2__)
 using Best = Avx2;
 #elif defined(__SSE2__)
