@@ -1,7 +1,8 @@
 // Micro-benchmarks of the hot pieces: pair prediction (scalar rule and the batch kernel), the
-// event calendar, the shell-centre grid query and the rebuild's range test, neighbour-table
-// updates, the collision rule, and whole engine events (one rebuild, one prediction) measured
-// through the public API.
+// event calendar, the shell exit and the re-binning of a shell centre (this engine's cell
+// crossing), the shell-centre grid query and the rebuild's range test, neighbour-table updates,
+// the collision rule, and whole engine events (one rebuild, one prediction) measured through the
+// public API.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -167,6 +168,59 @@ static void BM_FilterCandidates(benchmark::State& st) {
   st.counters["hits"] = benchmark::Counter(static_cast<double>(hits) / static_cast<double>(k));
 }
 BENCHMARK(BM_FilterCandidates)->ArgsProduct({{0, 1}, {0, 1}});
+
+// Shell exit (this engine's counterpart of a cell crossing: a particle's next non-collision
+// event): the root for offsets inside a shell of skin 0.3 and thermal relative velocities.
+static void BM_ShellExit(benchmark::State& st) {
+  Rng rng(6);
+  std::vector<double> v(6 * 4096);
+  for (std::size_t k = 0; k < 4096; ++k) {
+    for (int q = 0; q < 3; ++q) v[6 * k + q] = 0.17 * (2.0 * rng.uniform() - 1.0);  // |e| < 0.3
+    for (int q = 3; q < 6; ++q) v[6 * k + q] = rng.normal();
+  }
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const double* q = &v[6 * (k++ & 4095)];
+    benchmark::DoNotOptimize(shell_exit_time(0.0, q[0], q[1], q[2], q[3], q[4], q[5], 0.3));
+  }
+}
+BENCHMARK(BM_ShellExit);
+
+// A centre re-binned at its list rebuild (the grid's side of a cell crossing): the centre moves
+// by up to a skin, leaves its cell and enters the one it now falls in (often the same one), as
+// Simulation::rebuild_list does. Args: sheared (cells of 1.15 sigma) or not (1.6).
+static void BM_CentreMove(benchmark::State& st) {
+  const bool sheared = st.range(0) != 0;
+  const Box box{{20.0, 10.0, 40.0}, sheared ? 1.0 : 0.0};
+  const std::size_t n = 6112;
+  const double w = sheared ? 1.15 : 1.6;
+  CentreGrid g;
+  g.reset(box, {w, w, w}, n);
+  Rng rng(7);
+  std::vector<std::array<double, 3>> c(n);
+  std::vector<std::uint32_t> cell(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    c[i] = {rng.uniform() * 20.0, rng.uniform() * 10.0, (rng.uniform() - 0.5) * 40.0};
+    cell[i] = g.cell_of(c[i][0], c[i][1], c[i][2]);
+    g.insert(cell[i], i);
+  }
+  std::vector<std::array<double, 3>> step(4096);
+  for (auto& d : step)
+    for (auto& x : d) x = 0.17 * (2.0 * rng.uniform() - 1.0);
+  std::uint32_t k = 0;
+  for (auto _ : st) {
+    const std::uint32_t i = (k * 2654435761u) % static_cast<std::uint32_t>(n);  // spread over the grid
+    const auto& d = step[k++ & 4095];
+    auto& p = c[i];
+    auto wrap = [](double x, double l) { return x < 0.0 ? x + l : (x >= l ? x - l : x); };
+    p = {wrap(p[0] + d[0], 20.0), wrap(p[1] + d[1], 10.0), std::clamp(p[2] + d[2], -19.999, 19.999)};
+    g.remove(cell[i], i);
+    cell[i] = g.cell_of(p[0], p[1], p[2]);
+    g.insert(cell[i], i);
+  }
+  benchmark::DoNotOptimize(cell.data());
+}
+BENCHMARK(BM_CentreMove)->Arg(0)->Arg(1);
 
 // Neighbour-table traffic of one rebuild: drop i from 12 lists, push i into 12 others.
 static void BM_NeighbourTableRebuild(benchmark::State& st) {

@@ -250,6 +250,55 @@ void check_grid_superset(const Box& box, double width, double reach, int trials,
   }
 }
 
+// The shell exit on its own: the first time |e + w s| = skin, checked against the distance
+// itself (not against the formula) for offsets anywhere inside the shell and both directions of
+// motion, in long double.
+TEST(ShellExit, FirstTimeTheParticleIsSkinAwayFromItsCentre) {
+  Rng rng(21);
+  const double skin = 0.3, now = 17.25;
+  for (int trial = 0; trial < 20000; ++trial) {
+    double e[3], w[3];
+    // Inside the shell: a random direction, radius up to 0.999 skin (some right at the wall).
+    double u[3] = {rng.normal(), rng.normal(), rng.normal()};
+    const double nu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    const double r = skin * (trial % 10 == 0 ? 0.999 : 0.999 * std::cbrt(rng.uniform()));
+    const double speed = std::exp(4.0 * rng.uniform() - 2.0);  // 0.14 .. 7.4 sigma per time unit
+    for (int q = 0; q < 3; ++q) {
+      e[q] = r * u[q] / nu;
+      w[q] = speed * rng.normal();
+    }
+    const double t = shell_exit_time(now, e[0], e[1], e[2], w[0], w[1], w[2], skin);
+    ASSERT_GT(t, now) << "trial " << trial;
+    auto dist = [&](long double s) {
+      long double d2 = 0;
+      for (int q = 0; q < 3; ++q) {
+        const long double x = static_cast<long double>(e[q]) + static_cast<long double>(w[q]) * s;
+        d2 += x * x;
+      }
+      return std::sqrt(d2);
+    };
+    const long double s = static_cast<long double>(t) - now;
+    // On the shell at the root, to round-off relative to the skin ...
+    EXPECT_NEAR(static_cast<double>(dist(s)), skin, 1e-12) << "trial " << trial;
+    // ... and inside it before (the motion is a straight line from inside: one crossing).
+    EXPECT_LT(static_cast<double>(dist(0.5 * s)), skin) << "trial " << trial;
+  }
+}
+
+TEST(ShellExit, OnOrOutsideTheShellIsNowAndAtRestIsNever) {
+  const double now = 3.5;
+  // Exactly on the shell and beyond it (round-off after a rebuild or a wrap): rebuild at once,
+  // whichever way the particle moves.
+  EXPECT_EQ(shell_exit_time(now, 0.3, 0.0, 0.0, -1.0, 0.0, 0.0, 0.3), now);
+  EXPECT_EQ(shell_exit_time(now, 0.0, 0.2, 0.25, 0.0, 1.0, 1.0, 0.3), now);
+  // At rest relative to its centre (under shear: moving with the affine flow) it never leaves.
+  EXPECT_EQ(shell_exit_time(now, 0.1, -0.1, 0.05, 0.0, 0.0, 0.0, 0.3), kNever);
+  // Straight out from the centre and straight back through it: skin / speed and (r + skin) / speed.
+  EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.3), now + 0.15);
+  EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.1, 0.0, 0.0, -0.5, 0.0, 0.0, 0.3), now + 0.8);
+  EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.1, 0.0, 0.0, 0.5, 0.0, 0.0, 0.3), now + 0.4);
+}
+
 TEST(CentreGrid, QueryIsASupersetPeriodic) { check_grid_superset(Box{{12.0, 9.0, 15.0}, 0.0}, 1.5, 1.5, 400, 2); }
 TEST(CentreGrid, QueryIsASupersetShearedWithDrift) {
   check_grid_superset(Box{{12.0, 9.0, 15.0}, 1.0}, 1.5, 1.5, 400, 3);

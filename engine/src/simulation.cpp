@@ -366,20 +366,7 @@ inline __attribute__((always_inline)) double Simulation::shell_time(std::uint32_
   const double cz = c.z;
   const double ex = a.x - (c.xr + rate * cz * now_), ey = a.y - c.y, ez = a.z - cz;
   const double wx = a.vx - rate * cz, wy = a.vy, wz = a.vz;
-  const double ww = wx * wx + wy * wy + wz * wz, bw = ex * wx + ey * wy + ez * wz;
-  const double cc = ex * ex + ey * ey + ez * ez - skin_ * skin_;
-  double t = kNever;
-  if (cc >= 0.0) {
-    t = now_;  // on or outside its shell (round-off): rebuild at once
-  } else if (ww > 0.0) {
-    // The positive root of ww s^2 + 2 bw s + cc = 0 (cc < 0), in the form without cancellation
-    // for either sign of bw; the choice is a coin toss, so it is made by selects, not a branch.
-    const double sq = std::sqrt(bw * bw - ww * cc);
-    const bool out = bw > 0.0;
-    const double num = out ? -cc : sq - bw, den = out ? bw + sq : ww;
-    t = now_ + num / den;
-  }
-  return std::min(t, expiry(i));
+  return std::min(shell_exit_time(now_, ex, ey, ez, wx, wy, wz, skin_), expiry(i));
 }
 
 template <bool Grow>

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "edmd/lees_edwards.hpp"
+#include "edmd/particle.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -43,6 +44,29 @@ class Writer;
 class Reader;
 }  // namespace ckpt
 
+
+// Shell exit: the time at which a particle at offset e from its shell centre, moving at w
+// relative to the centre, first reaches distance `skin` from it (the positive root of
+// |e + w s|^2 = skin^2, s = t - now). `now` if it is on or outside the shell already (round-off
+// after a rebuild or a Lees-Edwards wrap: rebuild at once), kNever if it does not move relative
+// to the centre. Under shear the centre moves with the affine flow, so w = v - gammadot z_c x.
+inline __attribute__((always_inline)) double shell_exit_time(double now, double ex, double ey, double ez, double wx,
+                                                             double wy, double wz, double skin) noexcept {
+  const double ww = wx * wx + wy * wy + wz * wz, bw = ex * wx + ey * wy + ez * wz;
+  const double cc = ex * ex + ey * ey + ez * ez - skin * skin;
+  double t = kNever;
+  if (cc >= 0.0) {
+    t = now;
+  } else if (ww > 0.0) {
+    // The positive root of ww s^2 + 2 bw s + cc = 0 (cc < 0), in the form without cancellation
+    // for either sign of bw; the choice is a coin toss, so it is made by selects, not a branch.
+    const double sq = std::sqrt(bw * bw - ww * cc);
+    const bool out = bw > 0.0;
+    const double num = out ? -cc : sq - bw, den = out ? bw + sq : ww;
+    t = now + num / den;
+  }
+  return t;
+}
 
 // Round to the nearest integer (ties to even) for |v| < 2^51 with two additions: exact, branch
 // free, vectorisable and independent of SSE4.1 (the portable x86-64 baseline has no roundsd).
