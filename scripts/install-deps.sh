@@ -3,7 +3,7 @@
 # Run as root on Debian 12. Nothing else is downloaded.
 set -euo pipefail
 packages=(
-  g++ cmake make git pkg-config
+  g++ clang cmake make git pkg-config
   libhdf5-dev hdf5-tools libeigen3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   snakemake gnuplot-nox python3-yaml python3-jsonschema python3-numpy

@@ -6,6 +6,7 @@ channels: [conda-forge]
 dependencies:
   - cmake>=3.25
   - cxx-compiler
+  - clangxx        # the release and bench presets build with Clang (CMakePresets.json)
   - hdf5=1.10
   - eigen>=3.3
   - cli11
