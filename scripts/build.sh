@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 # CMake would wipe its cache on the compiler change and drop the preset's variables with it for
 # that one configure, so start it afresh instead.
 cache=build/release/CMakeCache.txt
-if [ -f "$cache" ] && ! grep -Eq '^CMAKE_CXX_COMPILER:[A-Z]+=(/usr/bin/)?clang\+\+$' "$cache"; then
+if [ -f "$cache" ] && ! grep -Eq '^CMAKE_CXX_COMPILER:[A-Z]+=(.*/)?clang\+\+(-[0-9]+)?$' "$cache"; then
   echo "build.sh: build/release was configured with $(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$cache"); reconfiguring with the preset's clang++" >&2
   cmake --fresh --preset release >/dev/null
 else
