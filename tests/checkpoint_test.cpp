@@ -14,6 +14,7 @@
 #include "edmd/prepare.hpp"
 #include "edmd/random.hpp"
 #include "edmd/simulation.hpp"
+#include "scratch_dir.hpp"
 #include "test_configs.hpp"
 
 namespace edmd {
@@ -21,11 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_dir() {
-  const auto d = fs::temp_directory_path() / ("edmd_ckpt_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -38,7 +34,8 @@ void spit(const fs::path& p, const std::string& s) {
 }
 
 TEST(CheckpointFile, RoundTripIsExact) {
-  const auto path = temp_dir() / "a.ckpt";
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto path = scratch.path() / "a.ckpt";
   ckpt::Writer w;
   const std::vector<double> v{0.1, -0.0, 1e-308, std::numeric_limits<double>::infinity(), 3.0 / 7.0};
   w.put("v", v);
@@ -60,7 +57,8 @@ TEST(CheckpointFile, RoundTripIsExact) {
 }
 
 TEST(CheckpointFile, RefusesCorruptTruncatedAndForeignFiles) {
-  const auto dir = temp_dir();
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto dir = scratch.path();
   const auto path = dir / "b.ckpt";
   ckpt::Writer w;
   w.put("v", std::vector<double>(100, 1.5));
@@ -90,7 +88,8 @@ TEST(CheckpointFile, RefusesCorruptTruncatedAndForeignFiles) {
 }
 
 TEST(CheckpointFile, FailedWriteKeepsThePreviousCheckpoint) {
-  const auto dir = temp_dir() / "sub";
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto dir = scratch.path() / "sub";
   fs::create_directories(dir);
   const auto path = dir / "c.ckpt";
   ckpt::Writer w1;
@@ -134,7 +133,8 @@ TEST_P(SimulationCheckpoint, LoadedCopyContinuesBitForBit) {
   a.set_sample_interval(0.037);
   const std::uint64_t n = a.size();
   a.run(StopCondition{.collisions = 30 * n});
-  const auto path = temp_dir() / (std::string(c.name) + ".ckpt");
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto path = scratch.path() / (std::string(c.name) + ".ckpt");
   {
     ckpt::Writer w;
     a.save(w, "sim/");
@@ -170,7 +170,8 @@ TEST(SimulationCheckpoint, RefusesAStateOfAnotherSize) {
   Simulation a(box, std::move(p), DynamicsParams{.restitution = 0.9});
   ckpt::Writer w;
   a.save(w, "sim/");
-  const auto path = temp_dir() / "size.ckpt";
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto path = scratch.path() / "size.ckpt";
   ckpt::write_file(path.string(), w);
   const Box other{{14.0, 10.0, 14.0}, 1.0};
   // The particles fit any box, but the shell grid of another box does not.
@@ -211,7 +212,8 @@ TEST(ObserverCheckpoint, EveryObserverRestoresExactly) {
   sim.save(w, "sim/");
   sa.save_state(w, "scalars/");
   for (std::size_t k = 0; k < names.size(); ++k) oa[k]->save_state(w, names[k] + "/");
-  const auto path = temp_dir() / "obs.ckpt";
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto path = scratch.path() / "obs.ckpt";
   ckpt::write_file(path.string(), w);
   const auto r = ckpt::read_file(path.string());
   auto sim_b = Simulation::load(box, r, "sim/");

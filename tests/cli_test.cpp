@@ -6,10 +6,12 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "edmd/h5md_reader.hpp"
 #include "edmd/theory.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -33,13 +35,14 @@ Result sh(const std::string& args) {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("edmd_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    scratch_ = std::make_unique<edmd::test::ScratchDir>(std::string("edmd_cli_") +
+                                                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = scratch_->path();
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { scratch_.reset(); }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
   bool dir_is_empty() const { return fs::is_empty(dir_); }
+  std::unique_ptr<edmd::test::ScratchDir> scratch_;
   fs::path dir_;
 };
 

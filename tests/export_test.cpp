@@ -14,6 +14,7 @@
 #include "edmd/error.hpp"
 #include "edmd/export.hpp"
 #include "edmd/h5md_reader.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -58,8 +59,8 @@ Table parse(const std::string& text) {
 class Export : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / fmt::format("edmd_export_test_{}", ::getpid()));
-    fs::create_directories(*dir_);
+    scratch_ = new edmd::test::ScratchDir("edmd_export_test");
+    dir_ = new fs::path(scratch_->path());
     full_ = (*dir_ / "full.h5").string();
     bare_ = (*dir_ / "bare.h5").string();
     const std::string common =
@@ -69,8 +70,7 @@ class Export : public ::testing::Test {
     ASSERT_EQ(std::system((common + " --out " + bare_).c_str()), 0);
   }
   static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(*dir_, ec);
+    delete scratch_;
     delete dir_;
   }
   static Table table(const std::string& file, const std::string& what, const ExportOptions& o = {}) {
@@ -78,9 +78,11 @@ class Export : public ::testing::Test {
     export_table(file, what, o, out);
     return parse(out.str());
   }
+  static edmd::test::ScratchDir* scratch_;
   static fs::path* dir_;
   static std::string full_, bare_;
 };
+test::ScratchDir* Export::scratch_ = nullptr;
 fs::path* Export::dir_ = nullptr;
 std::string Export::full_, Export::bare_;
 

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "edmd/export.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -66,8 +67,8 @@ TEST(FuzzRegressions, EveryKeptInputGivesACleanError) {
 }
 
 TEST(FuzzRegressions, TruncatedAndFlippedRunFiles) {
-  const fs::path dir = fs::temp_directory_path() / ("edmd_fuzzreg_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const edmd::test::ScratchDir scratch("edmd_fuzzreg");
+  const fs::path dir = scratch.path();
   const std::string run = (dir / "run.h5").string();
   const std::string cmd = std::string(EDMD_BINARY) +
                           " run --nu 0.3 --e 0.9 --box 5,5,5 --relax 1 --collisions-per-particle 10 --quiet "
@@ -96,5 +97,4 @@ TEST(FuzzRegressions, TruncatedAndFlippedRunFiles) {
     }
     check_all_tables(write(b, k++), false);
   }
-  fs::remove_all(dir);
 }

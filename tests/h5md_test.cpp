@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -21,6 +22,7 @@
 #include "edmd/error.hpp"
 #include "edmd/h5md_reader.hpp"
 #include "edmd/h5md_writer.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using edmd::IoError;
@@ -35,18 +37,12 @@ class TempDirTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / (std::string("edmd_h5md_") + info->test_suite_name() + "_" + info->name() + "_" +
-                                        std::to_string(::getpid()) + "_" + std::to_string(rd()));
-    fs::create_directories(dir_);
+    scratch_ = std::make_unique<edmd::test::ScratchDir>(std::string("edmd_h5md_") + info->test_suite_name() + "_" +
+                                                  info->name());
+    dir_ = scratch_->path();
   }
-  void TearDown() override {
-    std::error_code ec;
-    // A test may have made a subdirectory read-only; remove_all would then fail.
-    for (const auto& e : fs::recursive_directory_iterator(dir_, ec))
-      if (e.is_directory(ec)) fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(dir_, ec);
-  }
+  void TearDown() override { scratch_.reset(); }
+  std::unique_ptr<edmd::test::ScratchDir> scratch_;
   fs::path dir_;
 
   std::vector<fs::path> entries() const {
