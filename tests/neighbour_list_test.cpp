@@ -321,21 +321,27 @@ TEST(CentreGrid, QueryIsASupersetInSmallBoxes) {
 
 // Every kernel the build has (scalar; SSE2; AVX2 and AVX-512 in neighbour_list_test_v4, the
 // first being the v4 build's choice) against the scalar rule of collision.hpp, lane by lane,
-// bit for bit; some partners exactly in contact (|r| = 1 with no round-off: the touching branch).
-// Kernel(m, X..VZ, T, f, at) returns the earliest time and its first index.
-template <class Kernel>
+// bit for bit; some partners exactly in contact (|r| = sigma with no round-off: the touching
+// branch). Kernel(m, X..VZ, T, f, at) returns the earliest time and its first index.
+// Grow: the compression's kernels against pair_time with growing diameters (sigma 0.5, 0.75, 1 or
+// random, growth rates up to 3 so that spheres also outgrow receding partners), every reachable
+// branch of pair_time taken many times.
+template <bool Grow, class Kernel>
 void check_kernel_against_pair_rule(Kernel kernel) {
-  Rng rng(7);
-  const Box box{{9.0, 7.0, 11.0}, 1.0};
+  Rng rng(Grow ? 8 : 7);
+  std::size_t branch[6] = {0, 0, 0, 0, 0, 0};  // Grow: never / contact 0 / later root / vertex / met / missed
   for (int t = 0; t < 20000; ++t) {
     const auto m = 1 + static_cast<std::uint32_t>(rng.uniform() * 16);
     alignas(64) double X[16], Y[16], Z[16], VX[16], VY[16], VZ[16], T[16];
+    const double pick = rng.uniform();
+    const double sigma = !Grow ? 1.0 : pick < 0.25 ? 0.5 : pick < 0.5 ? 0.75 : pick < 0.75 ? 1.0 : 0.2 + 0.8 * rng.uniform();
+    const double g = !Grow ? 0.0 : rng.uniform() < 0.7 ? 0.05 * rng.uniform() : 3.0 * rng.uniform();
     double xi = rng.uniform() * 9, yi = rng.uniform() * 7, zi = (rng.uniform() - 0.5) * 11;
     const double vxi = rng.normal(), vyi = rng.normal(), vzi = rng.normal(), delta = 20 * rng.uniform();
     for (std::uint32_t k = 0; k < m; ++k) {
       // Partners near i (often touching or overlapping slightly), some through an image.
       double u[3] = {rng.normal(), rng.normal(), rng.normal()};
-      const double r = (rng.uniform() < 0.1 ? 1.0 - 1e-10 : 1.0 + 0.8 * rng.uniform()) /
+      const double r = sigma * (rng.uniform() < 0.1 ? 1.0 - 1e-10 : 1.0 + 0.8 * rng.uniform()) /
                        std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
       X[k] = xi + r * u[0];
       Y[k] = yi + r * u[1];
@@ -349,12 +355,14 @@ void check_kernel_against_pair_rule(Kernel kernel) {
       VY[k] = rng.normal();
       VZ[k] = rng.normal();
     }
-    if (rng.uniform() < 0.2) {  // i in contact with those partners
+    if (rng.uniform() < 0.2) {  // i in contact with those partners (sigma 0.5, 0.75, 1: exact)
       xi = 4.5;
-      yi = 2.0;
+      yi = 3.0 - sigma;
       zi = 0.5;
     }
-    const KernelFrame f{xi, yi, zi, vxi, vyi, vzi, 9.0, 7.0, 11.0, 1.0 / 9, 1.0 / 7, 1.0 / 11, delta, 11.0};
+    KernelFrame f{xi, yi, zi, vxi, vyi, vzi, 9.0, 7.0, 11.0, 1.0 / 9, 1.0 / 7, 1.0 / 11, delta, 11.0};
+    f.sigma = sigma;
+    f.g = g;
     std::uint32_t at = 99;
     const double best = kernel(m, X, Y, Z, VX, VY, VZ, T, f, at);
     double want = kNever;
@@ -367,8 +375,16 @@ void check_kernel_against_pair_rule(Kernel kernel) {
       dvx -= sz * 11.0;
       dx -= 9.0 * round_nearest(dx * (1.0 / 9));
       dy -= 7.0 * round_nearest(dy * (1.0 / 7));
-      const double tk = pair_time_unit(dx, dy, dz, dvx, vyi - VY[k], vzi - VZ[k]);
+      const double dvy = vyi - VY[k], dvz = vzi - VZ[k];
+      const double tk = Grow ? pair_time(dx, dy, dz, dvx, dvy, dvz, sigma, g) : pair_time_unit(dx, dy, dz, dvx, dvy, dvz);
       ASSERT_EQ(T[k], tk) << "lane " << k;
+      if constexpr (Grow) {
+        const double bb = dx * dvx + dy * dvy + dz * dvz - sigma * g;
+        const double aa = dvx * dvx + dvy * dvy + dvz * dvz - g * g;
+        const double c = dx * dx + dy * dy + dz * dz - sigma * sigma;
+        const double disc = bb * bb - aa * c;
+        ++branch[bb >= 0.0 && aa >= 0.0 ? 0 : c <= 0.0 ? (bb < 0.0 ? 1 : disc >= 0.0 ? 2 : 3) : disc >= 0.0 ? 4 : 5];
+      }
       if (tk < want) {
         want = tk;
         want_at = k;
@@ -377,33 +393,50 @@ void check_kernel_against_pair_rule(Kernel kernel) {
     ASSERT_EQ(best, want);
     if (want < kNever) ASSERT_EQ(at, want_at);
   }
+  // Branches 2 and 3 (touching, receding, outgrown) are reached by round-off only: with c <= 0 and
+  // aa < 0, b <= |r| |dv| < sigma g, so bb < 0. The others must all be exercised.
+  if constexpr (Grow)
+    for (int b : {0, 1, 4, 5}) EXPECT_GT(branch[b], 100u) << "branch " << b << " of pair_time barely tested";
 }
 
-template <class S>
+template <class S, bool Grow = false>
 double lanes_kernel(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ, double* T,
                     const KernelFrame& f, std::uint32_t& at) {
-  pair_times_lanes<S>(m, X, Y, Z, VX, VY, VZ, T, f);
+  pair_times_lanes<S, true, Grow>(m, X, Y, Z, VX, VY, VZ, T, f);
   return first_min_lanes<S>(T, m, at);
+}
+template <bool Grow>
+double scalar_kernel(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ, double* T,
+                     const KernelFrame& f, std::uint32_t& at) {
+  pair_times_scalar<true, Grow>(m, X, Y, Z, VX, VY, VZ, T, f);
+  return first_min_scalar(T, m, at);
 }
 
 TEST(PairKernel, SameBitsAsThePairRule) {
-  check_kernel_against_pair_rule([](auto&&... a) { return earliest_pair(a...); });
+  check_kernel_against_pair_rule<false>([](auto&&... a) { return earliest_pair(a...); });
 }
-TEST(PairKernel, ScalarSameBitsAsThePairRule) {
-  check_kernel_against_pair_rule([](std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
-                                    double* T, const KernelFrame& f, std::uint32_t& at) {
-    pair_times_scalar(m, X, Y, Z, VX, VY, VZ, T, f);
-    return first_min_scalar(T, m, at);
-  });
+TEST(PairKernel, ScalarSameBitsAsThePairRule) { check_kernel_against_pair_rule<false>(scalar_kernel<false>); }
+TEST(PairKernel, GrowingSpheresSameBitsAsThePairRule) {
+  check_kernel_against_pair_rule<true>([](auto&&... a) { return earliest_pair<true, true>(a...); });
+  check_kernel_against_pair_rule<true>(scalar_kernel<true>);
 }
 #if defined(__SSE2__)
-TEST(PairKernel, Sse2SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Sse2>); }
+TEST(PairKernel, Sse2SameBitsAsThePairRule) {
+  check_kernel_against_pair_rule<false>(lanes_kernel<simd::Sse2>);
+  check_kernel_against_pair_rule<true>(lanes_kernel<simd::Sse2, true>);
+}
 #endif
 #if defined(__AVX2__)
-TEST(PairKernel, Avx2SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Avx2>); }
+TEST(PairKernel, Avx2SameBitsAsThePairRule) {
+  check_kernel_against_pair_rule<false>(lanes_kernel<simd::Avx2>);
+  check_kernel_against_pair_rule<true>(lanes_kernel<simd::Avx2, true>);
+}
 #endif
 #if defined(__AVX512F__)
-TEST(PairKernel, Avx512SameBitsAsThePairRule) { check_kernel_against_pair_rule(lanes_kernel<simd::Avx512>); }
+TEST(PairKernel, Avx512SameBitsAsThePairRule) {
+  check_kernel_against_pair_rule<false>(lanes_kernel<simd::Avx512>);
+  check_kernel_against_pair_rule<true>(lanes_kernel<simd::Avx512, true>);
+}
 #endif
 
 // Without a z image (a particle far from both z boundaries, pair_kernel.hpp): the same bits as

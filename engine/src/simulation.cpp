@@ -390,26 +390,16 @@ Simulation::NextEvent Simulation::next_event(std::uint32_t i) const noexcept {
       k1 = k;
     }
   };
-  if constexpr (Grow) {
-    const double sigma = params_.diameter + params_.growth_rate * now_, g = params_.growth_rate;
-    for (std::uint32_t k = 0; k < n; ++k) {
-      const Particle& b = p_[ids[k]];
-      const double tb = now_ - b.t;
-      double dx = xi - (b.x + b.vx * tb), dy = yi - (b.y + b.vy * tb), dz = zi - (b.z + b.vz * tb);
-      double dvx = vxi - b.vx;
-      const double sz = round_nearest(dz * ilz);
-      dz -= sz * lz;
-      dx -= sz * d;
-      dvx -= sz * v;
-      dx -= lx * round_nearest(dx * ilx);
-      dy -= ly * round_nearest(dy * ily);
-      offer(pair_time(dx, dy, dz, dvx, vyi - b.vy, vzi - b.vz, sigma, g), k);
-    }
-  } else {
-    // Gather the neighbours' current positions, then the branch-free kernel.
+  {
+    // Gather the neighbours' current positions, then the branch-free kernel (growing spheres
+    // during the compression, pair_kernel.hpp).
     constexpr std::uint32_t kChunk = 16;
     alignas(64) double X[kChunk], Y[kChunk], Z[kChunk], VX[kChunk], VY[kChunk], VZ[kChunk], T[kChunk];
-    const KernelFrame kern{xi, yi, zi, vxi, vyi, vzi, lx, ly, lz, ilx, ily, ilz, d, v};
+    KernelFrame kern{xi, yi, zi, vxi, vyi, vzi, lx, ly, lz, ilx, ily, ilz, d, v};
+    if constexpr (Grow) {
+      kern.sigma = params_.diameter + params_.growth_rate * now_;
+      kern.g = params_.growth_rate;
+    }
     // Below this |dz| the kernel's z image is 0 for certain (|dz / Lz| < 1/2 after rounding).
     const double hz = 0.5 * lz * (1.0 - 1e-12);
     for (std::uint32_t base = 0; base < n; base += kChunk) {
@@ -476,8 +466,9 @@ Simulation::NextEvent Simulation::next_event(std::uint32_t i) const noexcept {
       // (a fifth of its work). Decided from the partners' extent in z, exactly: rounding is
       // monotone, so every zi - Z[k] lies between zi - zhi and zi - zlo.
       std::uint32_t at;
-      const double ta = zhi - zi < hz && zi - zlo < hz ? earliest_pair<false>(m, X, Y, Z, VX, VY, VZ, T, kern, at)
-                                                       : earliest_pair<true>(m, X, Y, Z, VX, VY, VZ, T, kern, at);
+      const double ta = zhi - zi < hz && zi - zlo < hz
+                            ? earliest_pair<false, Grow>(m, X, Y, Z, VX, VY, VZ, T, kern, at)
+                            : earliest_pair<true, Grow>(m, X, Y, Z, VX, VY, VZ, T, kern, at);
       offer(ta, base + at);
     }
   }

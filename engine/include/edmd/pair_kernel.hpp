@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "edmd/collision.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/particle.hpp"
 #include "edmd/simd.hpp"
@@ -24,6 +25,7 @@ struct KernelFrame {
   double x, y, z, vx, vy, vz;
   double lx, ly, lz, ilx, ily, ilz;
   double delta, v;  // Lees–Edwards offset (unwrapped) and image velocity; 0 unsheared
+  double sigma = 1.0, g = 0.0;  // Grow kernels only: current diameter and its growth rate
 };
 
 
@@ -49,7 +51,10 @@ inline void pad_partners(std::uint32_t m, std::uint32_t lanes, double* X, double
 // ZImage = false: no partner lies through the z boundary (the caller's proof: every
 // |z - Z[k]| < Lz/2), so its image is not looked for; with a zero image both forms perform the
 // same operations on the same values (up to the sign of a zero, which no result depends on).
-template <class S, bool ZImage = true>
+// Grow = true: pair_time (collision.hpp) of spheres of diameter f.sigma growing at f.g (the
+// Lubachevsky–Stillinger compression) instead of pair_time_unit: every branch of pair_time is
+// computed and the same one selected, with the same operations, so again the same bits.
+template <class S, bool ZImage = true, bool Grow = false>
 // cppcheck-suppress constParameter ; the padding lanes of X..VZ are written
 inline void pair_times_lanes(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                              double* T, const KernelFrame& f) noexcept {
@@ -77,19 +82,37 @@ inline void pair_times_lanes(std::uint32_t m, double* X, double* Y, double* Z, d
     }
     dx = S::sub(dx, S::mul(lx, rnd(S::mul(dx, ilx))));
     dy = S::sub(dy, S::mul(ly, rnd(S::mul(dy, ily))));
-    const V bb = S::add(S::add(S::mul(dx, dvx), S::mul(dy, dvy)), S::mul(dz, dvz));
-    const V cc = S::sub(S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz)), one);
-    const V aa = S::add(S::add(S::mul(dvx, dvx), S::mul(dvy, dvy)), S::mul(dvz, dvz));
-    const V disc = S::sub(S::mul(bb, bb), S::mul(aa, cc));
-    const V tt = S::div(cc, S::add(S::neg(bb), S::sqrt(S::max(disc, zero))));
-    const auto touch = S::le(cc, zero);
-    const V r = S::select(touch, zero, tt);  // 0 when touching
-    const auto valid = S::both(S::lt(bb, zero), S::either(touch, S::ge(disc, zero)));
-    S::store(T + k, S::select(valid, r, never));
+    if constexpr (Grow) {
+      const V sg = S::set1(f.sigma * f.g), s2 = S::set1(f.sigma * f.sigma), g2 = S::set1(f.g * f.g);
+      const V b = S::add(S::add(S::mul(dx, dvx), S::mul(dy, dvy)), S::mul(dz, dvz));
+      const V bb = S::sub(b, sg);
+      const V aa = S::sub(S::add(S::add(S::mul(dvx, dvx), S::mul(dvy, dvy)), S::mul(dvz, dvz)), g2);
+      const V cc = S::sub(S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz)), s2);
+      const V disc = S::sub(S::mul(bb, bb), S::mul(aa, cc));
+      const V sq = S::sqrt(S::max(disc, zero));
+      const V nb = S::neg(bb);
+      const auto real = S::ge(disc, zero);
+      // In contact: 0 if approaching, else the later root (or the vertex if none).
+      const V later = S::select(real, S::div(S::sub(nb, sq), aa), S::div(nb, aa));
+      const V contact = S::select(S::lt(bb, zero), zero, later);
+      const V apart = S::select(real, S::div(cc, S::add(nb, sq)), never);
+      const V t = S::select(S::le(cc, zero), contact, apart);
+      S::store(T + k, S::select(S::both(S::ge(bb, zero), S::ge(aa, zero)), never, t));
+    } else {
+      const V bb = S::add(S::add(S::mul(dx, dvx), S::mul(dy, dvy)), S::mul(dz, dvz));
+      const V cc = S::sub(S::add(S::add(S::mul(dx, dx), S::mul(dy, dy)), S::mul(dz, dz)), one);
+      const V aa = S::add(S::add(S::mul(dvx, dvx), S::mul(dvy, dvy)), S::mul(dvz, dvz));
+      const V disc = S::sub(S::mul(bb, bb), S::mul(aa, cc));
+      const V tt = S::div(cc, S::add(S::neg(bb), S::sqrt(S::max(disc, zero))));
+      const auto touch = S::le(cc, zero);
+      const V r = S::select(touch, zero, tt);  // 0 when touching
+      const auto valid = S::both(S::lt(bb, zero), S::either(touch, S::ge(disc, zero)));
+      S::store(T + k, S::select(valid, r, never));
+    }
   }
 }
 
-template <bool ZImage = true>
+template <bool ZImage = true, bool Grow = false>
 inline void pair_times_scalar(std::uint32_t m, const double* X, const double* Y, const double* Z, const double* VX,
                               const double* VY, const double* VZ, double* T, const KernelFrame& f) noexcept {
   for (std::uint32_t k = 0; k < m; ++k) {
@@ -104,6 +127,10 @@ inline void pair_times_scalar(std::uint32_t m, const double* X, const double* Y,
     }
     dx -= f.lx * round_nearest(dx * f.ilx);
     dy -= f.ly * round_nearest(dy * f.ily);
+    if constexpr (Grow) {
+      T[k] = pair_time(dx, dy, dz, dvx, dvy, dvz, f.sigma, f.g);
+      continue;
+    }
     const double bb = dx * dvx + dy * dvy + dz * dvz;
     const double cc = dx * dx + dy * dy + dz * dz - 1.0;
     const double aa = dvx * dvx + dvy * dvy + dvz * dvz;
@@ -148,14 +175,14 @@ inline constexpr std::uint32_t kPairLanes =
     1;
 #endif
 
-template <bool ZImage = true>
+template <bool ZImage = true, bool Grow = false>
 // cppcheck-suppress constParameter ; the padding lanes of X..VZ are written
 inline void pair_times_unit(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f) noexcept {
 #if defined(__SSE2__)
-  pair_times_lanes<simd::Best, ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
+  pair_times_lanes<simd::Best, ZImage, Grow>(m, X, Y, Z, VX, VY, VZ, T, f);
 #else
-  pair_times_scalar<ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
+  pair_times_scalar<ZImage, Grow>(m, X, Y, Z, VX, VY, VZ, T, f);
 #endif
 }
 
@@ -170,10 +197,10 @@ inline double first_min(const double* T, std::uint32_t m, std::uint32_t& at) noe
 // Partners 0 .. m-1 (1 <= m, arrays of capacity >= m rounded up to a multiple of kPairLanes):
 // the earliest time and the first index holding it (kNever if none meets). ZImage as for
 // pair_times_lanes.
-template <bool ZImage = true>
+template <bool ZImage = true, bool Grow = false>
 inline double earliest_pair(std::uint32_t m, double* X, double* Y, double* Z, double* VX, double* VY, double* VZ,
                             double* T, const KernelFrame& f, std::uint32_t& at) noexcept {
-  pair_times_unit<ZImage>(m, X, Y, Z, VX, VY, VZ, T, f);
+  pair_times_unit<ZImage, Grow>(m, X, Y, Z, VX, VY, VZ, T, f);
   return first_min(T, m, at);
 }
 
