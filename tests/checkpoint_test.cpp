@@ -22,7 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};

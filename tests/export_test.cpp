@@ -16,8 +16,6 @@
 #include "edmd/h5md_reader.hpp"
 #include "scratch_dir.hpp"
 
-namespace fs = std::filesystem;
-
 namespace edmd {
 namespace {
 
@@ -60,9 +58,8 @@ class Export : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scratch_ = new edmd::test::ScratchDir("edmd_export_test");
-    dir_ = new fs::path(scratch_->path());
-    full_ = (*dir_ / "full.h5").string();
-    bare_ = (*dir_ / "bare.h5").string();
+    full_ = (scratch_->path() / "full.h5").string();
+    bare_ = (scratch_->path() / "bare.h5").string();
     const std::string common =
         fmt::format("{} run --nu 0.3 --e 0.9 --box 10,10,12 --relax 2 --collisions-per-particle 60 --batches 10 --quiet",
                     EDMD_BINARY);
@@ -71,7 +68,7 @@ class Export : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     delete scratch_;
-    delete dir_;
+    scratch_ = nullptr;
   }
   static Table table(const std::string& file, const std::string& what, const ExportOptions& o = {}) {
     std::ostringstream out;
@@ -79,11 +76,9 @@ class Export : public ::testing::Test {
     return parse(out.str());
   }
   static edmd::test::ScratchDir* scratch_;
-  static fs::path* dir_;
   static std::string full_, bare_;
 };
 test::ScratchDir* Export::scratch_ = nullptr;
-fs::path* Export::dir_ = nullptr;
 std::string Export::full_, Export::bare_;
 
 void expect_shape(const Table& t, const std::vector<std::string>& cols, std::size_t min_rows,
@@ -167,7 +162,7 @@ TEST_F(Export, ErrorsNameTheObserverToEnable) {
   ExportOptions o;
   o.components = {"x:xx"};
   EXPECT_THROW(table(full_, "rdf", o), InputError);
-  EXPECT_THROW(table((*dir_ / "missing.h5").string(), "rdf"), IoError);
+  EXPECT_THROW(table((scratch_->path() / "missing.h5").string(), "rdf"), IoError);
   EXPECT_EQ(export_catalogue().size(), 8u);
 }
 

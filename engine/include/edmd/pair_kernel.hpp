@@ -66,6 +66,7 @@ inline void pair_times_lanes(std::uint32_t m, double* X, double* Y, double* Z, d
   const V lx = S::set1(f.lx), ly = S::set1(f.ly), lz = S::set1(f.lz);
   const V ilx = S::set1(f.ilx), ily = S::set1(f.ily), ilz = S::set1(f.ilz);
   const V dl = S::set1(f.delta), vl = S::set1(f.v);
+  const V sg = S::set1(f.sigma * f.g), s2 = S::set1(f.sigma * f.sigma), g2 = S::set1(f.g * f.g);  // Grow only
   auto rnd = [&](V v) { return S::sub(S::add(v, magic), magic); };
   for (std::uint32_t k = 0; k < m; k += S::kLanes) {
     V dx = S::sub(xi, S::load(X + k));
@@ -83,7 +84,6 @@ inline void pair_times_lanes(std::uint32_t m, double* X, double* Y, double* Z, d
     dx = S::sub(dx, S::mul(lx, rnd(S::mul(dx, ilx))));
     dy = S::sub(dy, S::mul(ly, rnd(S::mul(dy, ily))));
     if constexpr (Grow) {
-      const V sg = S::set1(f.sigma * f.g), s2 = S::set1(f.sigma * f.sigma), g2 = S::set1(f.g * f.g);
       const V b = S::add(S::add(S::mul(dx, dvx), S::mul(dy, dvy)), S::mul(dz, dvz));
       const V bb = S::sub(b, sg);
       const V aa = S::sub(S::add(S::add(S::mul(dvx, dvx), S::mul(dvy, dvy)), S::mul(dvz, dvz)), g2);
@@ -129,16 +129,16 @@ inline void pair_times_scalar(std::uint32_t m, const double* X, const double* Y,
     dy -= f.ly * round_nearest(dy * f.ily);
     if constexpr (Grow) {
       T[k] = pair_time(dx, dy, dz, dvx, dvy, dvz, f.sigma, f.g);
-      continue;
+    } else {
+      const double bb = dx * dvx + dy * dvy + dz * dvz;
+      const double cc = dx * dx + dy * dy + dz * dz - 1.0;
+      const double aa = dvx * dvx + dvy * dvy + dvz * dvz;
+      const double disc = bb * bb - aa * cc;
+      const double tt = cc / (-bb + std::sqrt(std::max(disc, 0.0)));
+      const double r = cc <= 0.0 ? 0.0 : tt;
+      const double never = kNever;
+      T[k] = bb < 0.0 && (cc <= 0.0 || disc >= 0.0) ? r : never;
     }
-    const double bb = dx * dvx + dy * dvy + dz * dvz;
-    const double cc = dx * dx + dy * dy + dz * dz - 1.0;
-    const double aa = dvx * dvx + dvy * dvy + dvz * dvz;
-    const double disc = bb * bb - aa * cc;
-    const double tt = cc / (-bb + std::sqrt(std::max(disc, 0.0)));
-    const double r = cc <= 0.0 ? 0.0 : tt;
-    const double never = kNever;
-    T[k] = bb < 0.0 && (cc <= 0.0 || disc >= 0.0) ? r : never;
   }
 }
 
