@@ -222,7 +222,7 @@ void check_grid_superset(const Box& box, double width, double reach, int trials,
     cell[i] = g.cell_of(c[i][0], c[i][1], c[i][2]);
     g.insert(cell[i], i);
   }
-  std::vector<std::uint32_t> out;
+  std::vector<std::uint32_t> out, ref;
   for (int t = 0; t < trials; ++t) {
     const double q[3] = {rng.uniform() * box.L[0], rng.uniform() * box.L[1], (rng.uniform() - 0.5) * box.L[2]};
     // The Lees–Edwards shift of the frame (0 without shear) and a validity window.
@@ -230,6 +230,11 @@ void check_grid_superset(const Box& box, double width, double reach, int trials,
     const double u0 = 0.3 * rng.uniform(), u1 = u0 + 0.5 * rng.uniform();
     const CentreGrid::Query qq{q[0], q[1], q[2], reach, shift, box.shear_rate, u0, u1};
     const std::size_t m = g.query(qq, out);
+    // The build's query (whole rows in AVX-512 registers in the v4 build) gives the ids of the
+    // cell-by-cell reference in the same order: the candidates' order is the lists' order.
+    const std::size_t m1 = g.query_cell_by_cell(qq, ref);
+    ASSERT_EQ(m, m1) << "trial " << t;
+    for (std::size_t k = 0; k < m; ++k) ASSERT_EQ(out[k], ref[k]) << "trial " << t << ", candidate " << k;
     std::multiset<std::uint32_t> got(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(m));
     if (!g.small())
       for (std::uint32_t j : got) ASSERT_EQ(got.count(j), 1u) << "cell visited twice";

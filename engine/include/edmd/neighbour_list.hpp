@@ -33,7 +33,9 @@
 #include "edmd/lees_edwards.hpp"
 #include "edmd/particle.hpp"
 
-#if defined(__SSE2__)
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
@@ -293,9 +295,18 @@ class CentreGrid {
   // of the reach wraps the box): then the caller must drop duplicates.
   std::size_t query(const Query& q, std::vector<std::uint32_t>& out) const {
     switch (per_) {
-      case 2: return query_impl<2>(q, out);
-      case 6: return query_impl<6>(q, out);
-      default: return query_impl<14>(q, out);
+      case 2: return query_impl<2, true>(q, out);
+      case 6: return query_impl<6, true>(q, out);
+      default: return query_impl<14, true>(q, out);
+    }
+  }
+  // The same, cell by cell (the portable build's code): the reference of the tests, which
+  // require the same ids in the same order.
+  std::size_t query_cell_by_cell(const Query& q, std::vector<std::uint32_t>& out) const {
+    switch (per_) {
+      case 2: return query_impl<2, false>(q, out);
+      case 6: return query_impl<6, false>(q, out);
+      default: return query_impl<14, false>(q, out);
     }
   }
   bool small() const noexcept { return small_; }
@@ -307,8 +318,18 @@ class CentreGrid {
   }
 
  private:
-  template <std::uint32_t Per>
+  template <std::uint32_t Per, bool Runs>
   std::size_t query_impl(const Query& q, std::vector<std::uint32_t>& out) const;
+  // The members of one cell, or of k consecutive cells, appended at o + n (out grown as needed);
+  // return the new n.
+  template <std::uint32_t Per>
+  std::size_t copy_cell(std::uint32_t cell, std::vector<std::uint32_t>& out, std::uint32_t*& o, std::size_t& cap,
+                        std::size_t n) const;
+#if defined(__AVX512F__)
+  template <std::uint32_t Per>
+  std::size_t copy_run(std::uint32_t cell, int k, std::vector<std::uint32_t>& out, std::uint32_t*& o,
+                       std::size_t& cap, std::size_t n) const;
+#endif
   // Periodic index without a division for the usual |i| < 2 n (a division per cell visited
   // costs more than the cell).
   static int wrap(int i, int n) noexcept {
@@ -340,7 +361,7 @@ class CentreGrid {
   std::vector<std::uint32_t> free_;  // free overflow blocks
 };
 
-template <std::uint32_t Per>
+template <std::uint32_t Per, bool Runs>
 std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& out) const {
   std::size_t n = 0;
   // A box of cells, not a sphere: with cells about as wide as the reach the spherical cut
@@ -379,16 +400,19 @@ std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& o
     int row = row0;
     for (int r = 0; r < nrows; ++r) {
       const std::uint32_t base = plane + static_cast<std::uint32_t>(nx * row);
+#if defined(__AVX512F__)
+      if constexpr (Runs) {
+        // A row's cells are consecutive blocks up to the box edge: at most two runs.
+        const int first = std::min(ncols, nx - col0);
+        n = copy_run<Per>(base + static_cast<std::uint32_t>(col0), first, out, o, cap, n);
+        if (first < ncols) n = copy_run<Per>(base, ncols - first, out, o, cap, n);
+        if (++row == ny) row = 0;
+        continue;
+      }
+#endif
       int col = col0;
       for (int c = 0; c < ncols; ++c) {
-        const std::uint32_t cell = base + static_cast<std::uint32_t>(col);
-        constexpr std::size_t kRoom = std::size_t{2} * Per;  // what copy_members may write past the count
-        if (n + count(cell) + kRoom > cap) [[unlikely]] {
-          out.resize(2 * (n + count(cell) + kRoom));
-          o = out.data();
-          cap = out.size();
-        }
-        n += copy_members<Per>(cell, o + n);
+        n = copy_cell<Per>(base + static_cast<std::uint32_t>(col), out, o, cap, n);
         if (++col == nx) col = 0;
       }
       if (++row == ny) row = 0;
@@ -396,5 +420,74 @@ std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& o
   }
   return n;
 }
+
+template <std::uint32_t Per>
+std::size_t CentreGrid::copy_cell(std::uint32_t cell, std::vector<std::uint32_t>& out, std::uint32_t*& o,
+                                  std::size_t& cap, std::size_t n) const {
+  constexpr std::size_t kRoom = std::size_t{2} * Per;  // what copy_members may write past the count
+  if (n + count(cell) + kRoom > cap) [[unlikely]] {
+    out.resize(2 * (n + count(cell) + kRoom));
+    o = out.data();
+    cap = out.size();
+  }
+  return n + copy_members<Per>(cell, o + n);
+}
+
+#if defined(__AVX512F__)
+template <std::uint32_t Per>
+std::size_t CentreGrid::copy_run(std::uint32_t cell, int k, std::vector<std::uint32_t>& out, std::uint32_t*& o,
+                                 std::size_t& cap, std::size_t n) const {
+  // The members of k consecutive cells in their order, as copy_members gives them, a register
+  // of 16 words (16 / (Per + 2) blocks) at a time: the blocks' ids compressed into one store
+  // instead of a count, a capacity test and Per + 2 copies per cell with a load of the link in
+  // between (a sheared query visits ~58 cells of 2-id blocks). Per = 2: the second block's ids
+  // are gathered into the lanes of the count and link, so cells of up to 4 members take no
+  // branch; a chunk with a longer cell (chains of 3+ blocks, or any overflow for larger
+  // blocks: a few per cent) is copied cell by cell.
+  constexpr int kWords = static_cast<int>(Per) + 2, kCells = 16 / kWords;
+  constexpr std::uint32_t kFull = Per == 2 ? 4u : Per;  // most members a chunk holds per cell
+  static_assert(16 % kWords == 0);
+  const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i head = _mm512_and_si512(lane, _mm512_set1_epi32(~(kWords - 1)));  // each lane's block start
+  const __m512i slot = Per == 2 ? _mm512_and_si512(lane, _mm512_set1_epi32(3))
+                                : _mm512_sub_epi32(_mm512_and_si512(lane, _mm512_set1_epi32(kWords - 1)),
+                                                   _mm512_set1_epi32(2));  // lanes of count and link: huge
+  const std::uint32_t* b = b_.data();
+  while (k > 0) {
+    const int m = std::min(k, kCells);
+    const auto lm = static_cast<__mmask16>((1u << (kWords * m)) - 1u);
+    const __m512i v = _mm512_maskz_loadu_epi32(lm, b + static_cast<std::size_t>(cell) * kWords);
+    const __m512i cnt = _mm512_permutexvar_epi32(head, v);
+    const __mmask16 over = _mm512_mask_cmpgt_epu32_mask(lm, cnt, _mm512_set1_epi32(static_cast<int>(kFull)));
+    const __mmask16 valid = _mm512_mask_cmplt_epu32_mask(lm, slot, cnt);
+    const auto total = static_cast<std::size_t>(__builtin_popcount(valid));
+    // Cell by cell also where copy_cell would grow `out` (the same sizes as the portable build:
+    // the engine's memory report is the same bits for both) or the 16-word store lacks room.
+    if (over != 0 || n + std::max<std::size_t>(16, total + 2 * Per) > cap) [[unlikely]] {
+      for (int c = 0; c < m; ++c) n = copy_cell<Per>(cell + static_cast<std::uint32_t>(c), out, o, cap, n);
+    } else {
+      __m512i ids;
+      if constexpr (Per == 2) {
+        // Lanes 0, 1 of a cell: its block's ids (words 2, 3); lanes 2, 3: the linked block's,
+        // loaded whole (a cell without a chain links to block 0) and merged in one permute.
+        const std::uint32_t* c0 = b + static_cast<std::size_t>(cell) * kWords;
+        __m512i w = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[1]} * kWords)));
+        if (m > 1) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[5]} * kWords)), 1);
+        if (m > 2) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[9]} * kWords)), 2);
+        if (m > 3) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[13]} * kWords)), 3);
+        const __m512i pick = _mm512_set_epi32(31, 30, 15, 14, 27, 26, 11, 10, 23, 22, 7, 6, 19, 18, 3, 2);
+        ids = _mm512_permutex2var_epi32(v, pick, w);
+      } else {
+        ids = v;
+      }
+      _mm512_storeu_si512(o + n, _mm512_maskz_compress_epi32(valid, ids));
+      n += total;
+    }
+    cell += static_cast<std::uint32_t>(m);
+    k -= m;
+  }
+  return n;
+}
+#endif
 
 }  // namespace edmd
