@@ -153,6 +153,23 @@ struct CentreLanes<simd::Avx2> {
   }
 };
 #endif
+#if defined(__AVX512F__)
+template <>
+struct CentreLanes<simd::Avx512> {
+  static void load(const ListCentre* cs, const std::uint32_t* c, __m512d& xr, __m512d& y, __m512d& z) noexcept {
+    __m256d x0, y0, z0, x1, y1, z1;
+    CentreLanes<simd::Avx2>::load(cs, c, x0, y0, z0);
+    CentreLanes<simd::Avx2>::load(cs, c + 4, x1, y1, z1);
+    xr = _mm512_insertf64x4(_mm512_castpd256_pd512(x0), x1, 1);
+    y = _mm512_insertf64x4(_mm512_castpd256_pd512(y0), y1, 1);
+    z = _mm512_insertf64x4(_mm512_castpd256_pd512(z0), z1, 1);
+  }
+  static __m512d expiry(const double* e, const std::uint8_t* tags, const std::uint32_t* c) noexcept {
+    return _mm512_set_pd(e[tags[c[7]]], e[tags[c[6]]], e[tags[c[5]]], e[tags[c[4]]], e[tags[c[3]]], e[tags[c[2]]],
+                         e[tags[c[1]]], e[tags[c[0]]]);
+  }
+};
+#endif
 
 #if defined(__SSE2__)
 // The lane test of filter_candidates on S::kLanes candidates at a time from cand[k]; advances k,
@@ -202,6 +219,12 @@ inline std::uint32_t filter_lanes(const ListFrame& f, const ListCentre* cs, cons
     }
     const std::uint32_t bits = S::bits(S::lt(d2, r2));
 #if defined(__AVX512VL__)
+    if constexpr (kL == 8) {
+      const __m256i ids = _mm256_loadu_epi32(cand + k);
+      _mm256_storeu_epi32(out + n, _mm256_maskz_compress_epi32(static_cast<__mmask8>(bits), ids));
+      n += static_cast<std::uint32_t>(__builtin_popcount(bits));
+      continue;
+    }
     if constexpr (kL == 4) {
       // The kept ids compressed in a register and stored as one 16-byte word at out + n (<= k:
       // it overwrites only ids of this group, already read), instead of four dependent stores.
@@ -238,10 +261,20 @@ inline std::uint32_t filter_candidates(const ListFrame& f, const ListCentre* cs,
   // them (through a boundary |dz| >= Lz/2 - |z| - skin > range), and the z image is not looked
   // for (most rebuilds in a box 40 sigma tall).
   const double room = 0.5 * f.lz - 1e-3 - std::abs(f.z);  // compared squared: no root per rebuild
-  if (room > 0.0 && room * room > 2.25 * f.range2)
+  // The v4 build tests eight candidates per instruction, then a group of four: unlike a list of
+  // ~12 partners, ~80 candidates fill the wide lanes (+1% elastic and sheared at nu = 0.40,
+  // benchmarks/LOG.md, session 17).
+  if (room > 0.0 && room * room > 2.25 * f.range2) {
+#if defined(__AVX512F__)
+    n = detail::filter_lanes<simd::Avx512, Sheared, false>(f, cs, tags, cand, nc, out, k, n);
+#endif
     n = detail::filter_lanes<simd::Best, Sheared, false>(f, cs, tags, cand, nc, out, k, n);
-  else
+  } else {
+#if defined(__AVX512F__)
+    n = detail::filter_lanes<simd::Avx512, Sheared, true>(f, cs, tags, cand, nc, out, k, n);
+#endif
     n = detail::filter_lanes<simd::Best, Sheared, true>(f, cs, tags, cand, nc, out, k, n);
+  }
 #endif
   for (; k < nc; ++k) {
     const std::uint32_t j = cand[k];

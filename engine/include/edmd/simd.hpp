@@ -104,7 +104,8 @@ struct Avx512 {
 #endif
 
 // The width the kernels use: four lanes in the x86-64-v4 build (eight measured slower at ~12
-// partners per list: benchmarks/LOG.md), two in the baseline.
+// partners per list: benchmarks/LOG.md), two in the baseline. The rebuild's range test runs
+// eight lanes first in the v4 build (~80 candidates per rebuild).
 #if defined(__AVX2__)
 using Best = Avx2;
 #elif defined(__SSE2__)
