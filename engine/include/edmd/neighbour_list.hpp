@@ -440,10 +440,11 @@ std::size_t CentreGrid::copy_run(std::uint32_t cell, int k, std::vector<std::uin
   // The members of k consecutive cells in their order, as copy_members gives them, a register
   // of 16 words (16 / (Per + 2) blocks) at a time: the blocks' ids compressed into one store
   // instead of a count, a capacity test and Per + 2 copies per cell with a load of the link in
-  // between (a sheared query visits ~58 cells of 2-id blocks). Per = 2: the second block's ids
-  // are gathered into the lanes of the count and link, so cells of up to 4 members take no
-  // branch; a chunk with a longer cell (chains of 3+ blocks, or any overflow for larger
-  // blocks: a few per cent) is copied cell by cell.
+  // between (a sheared query visits ~58 cells of 2-id blocks). Per = 2: each cell's linked
+  // block is loaded whole and its ids permuted into the lanes of the count and link, so cells
+  // of up to 4 members take no branch (a gather instead measured 3-6% slower); a chunk with a
+  // longer cell (chains of 3+ blocks, or any overflow for larger blocks: a few per cent) is
+  // copied cell by cell.
   constexpr int kWords = static_cast<int>(Per) + 2, kCells = 16 / kWords;
   constexpr std::uint32_t kFull = Per == 2 ? 4u : Per;  // most members a chunk holds per cell
   static_assert(16 % kWords == 0);
@@ -471,10 +472,10 @@ std::size_t CentreGrid::copy_run(std::uint32_t cell, int k, std::vector<std::uin
         // Lanes 0, 1 of a cell: its block's ids (words 2, 3); lanes 2, 3: the linked block's,
         // loaded whole (a cell without a chain links to block 0) and merged in one permute.
         const std::uint32_t* c0 = b + static_cast<std::size_t>(cell) * kWords;
-        __m512i w = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[1]} * kWords)));
-        if (m > 1) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[5]} * kWords)), 1);
-        if (m > 2) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[9]} * kWords)), 2);
-        if (m > 3) w = _mm512_inserti32x4(w, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + std::size_t{c0[13]} * kWords)), 3);
+        __m512i w = _mm512_castsi128_si512(_mm_loadu_epi32(b + std::size_t{c0[1]} * kWords));
+        if (m > 1) w = _mm512_inserti32x4(w, _mm_loadu_epi32(b + std::size_t{c0[5]} * kWords), 1);
+        if (m > 2) w = _mm512_inserti32x4(w, _mm_loadu_epi32(b + std::size_t{c0[9]} * kWords), 2);
+        if (m > 3) w = _mm512_inserti32x4(w, _mm_loadu_epi32(b + std::size_t{c0[13]} * kWords), 3);
         const __m512i pick = _mm512_set_epi32(31, 30, 15, 14, 27, 26, 11, 10, 23, 22, 7, 6, 19, 18, 3, 2);
         ids = _mm512_permutex2var_epi32(v, pick, w);
       } else {
