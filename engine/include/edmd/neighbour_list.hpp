@@ -464,7 +464,7 @@ std::size_t CentreGrid::copy_run(std::uint32_t cell, int k, std::vector<std::uin
     const auto total = static_cast<std::size_t>(__builtin_popcount(valid));
     // Cell by cell also where copy_cell would grow `out` (the same sizes as the portable build:
     // the engine's memory report is the same bits for both) or the 16-word store lacks room.
-    if (over != 0 || n + std::max<std::size_t>(16, total + 2 * Per) > cap) [[unlikely]] {
+    if (over != 0 || n + std::max<std::size_t>(16, total + std::size_t{2} * Per) > cap) [[unlikely]] {
       for (int c = 0; c < m; ++c) n = copy_cell<Per>(cell + static_cast<std::uint32_t>(c), out, o, cap, n);
     } else {
       __m512i ids;

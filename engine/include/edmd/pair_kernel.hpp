@@ -22,9 +22,9 @@ namespace edmd {
 
 // Everything the pair kernel needs about particle i and the box.
 struct KernelFrame {
-  double x, y, z, vx, vy, vz;
-  double lx, ly, lz, ilx, ily, ilz;
-  double delta, v;  // Lees–Edwards offset (unwrapped) and image velocity; 0 unsheared
+  double x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0;
+  double lx = 0, ly = 0, lz = 0, ilx = 0, ily = 0, ilz = 0;
+  double delta = 0, v = 0;  // Lees–Edwards offset (unwrapped) and image velocity; 0 unsheared
   double sigma = 1.0, g = 0.0;  // Grow kernels only: current diameter and its growth rate
 };
 
