@@ -1,5 +1,5 @@
 # Whole-run benchmark: collisions/s, events per collision by type, memory, N scaling; also on the
-# x86-64-v4 engine, which edmd_bench runs in its place where the CPU can (as edmd does).
+# x86-64-v4 and x86-64-v3 engines, which edmd_bench runs in its place where the CPU can (as edmd does).
 function(edmd_whole_run_bench name lib)
   add_executable(${name} edmd_bench.cpp)
   target_link_libraries(${name} PRIVATE ${lib} fmt::fmt)
@@ -9,8 +9,10 @@ endfunction()
 edmd_whole_run_bench(edmd_bench edmd::edmd)
 if(EDMD_ISA_VARIANT)
   edmd_whole_run_bench(edmd_bench-x86-64-v4 edmd_lib_v4)
-  target_compile_definitions(edmd_bench PRIVATE EDMD_DISPATCH_TO="edmd_bench-x86-64-v4")
-  add_dependencies(edmd_bench edmd_bench-x86-64-v4)
+  edmd_whole_run_bench(edmd_bench-x86-64-v3 edmd_lib_v3)
+  target_compile_definitions(edmd_bench PRIVATE EDMD_DISPATCH_V4="edmd_bench-x86-64-v4"
+                                                EDMD_DISPATCH_V3="edmd_bench-x86-64-v3")
+  add_dependencies(edmd_bench edmd_bench-x86-64-v4 edmd_bench-x86-64-v3)
 endif()
 
 # Event-sequence dump (Debug vs Release, benchmarks/compare_builds.sh) and reference comparison.

@@ -467,9 +467,10 @@ void scaling(std::size_t nmax, double cpp) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#if defined(EDMD_DISPATCH_TO)
-  // As `edmd` does: the x86-64-v4 build where the CPU has it (EDMD_ISA=x86-64 measures the baseline).
-  edmd::exec_isa_variant(argv, EDMD_DISPATCH_TO, "edmd_bench");
+#if defined(EDMD_DISPATCH_V4)
+  // As `edmd` does: the x86-64-v4 or else the x86-64-v3 build where the CPU has it (EDMD_ISA=x86-64
+  // measures the baseline, EDMD_ISA=x86-64-v3 the AVX2 build).
+  edmd::exec_isa_variant(argv, EDMD_DISPATCH_V4, EDMD_DISPATCH_V3, "edmd_bench");
 #endif
   fmt::print("edmd_bench: engine {} built for {}\n", edmd::git_version(), edmd::isa_level());
   int repeat = 3;

@@ -54,8 +54,10 @@ function(edmd_engine_library name isa)
     $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
   # PUBLIC: whatever links the engine (the CLI, tests, benchmarks) compiles its inline code alike.
   target_compile_options(${name} PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
-  if(isa)
-    target_compile_options(${name} PUBLIC ${EDMD_ISA_FLAGS})
+  if(isa STREQUAL "x86-64-v4")
+    target_compile_options(${name} PUBLIC ${EDMD_V4_FLAGS})
+  elseif(isa)
+    target_compile_options(${name} PUBLIC -march=${isa})
   endif()
 endfunction()
 
@@ -63,25 +65,31 @@ edmd_engine_library(edmd_lib "")
 add_library(edmd::edmd ALIAS edmd_lib)
 set_target_properties(edmd_lib PROPERTIES OUTPUT_NAME edmd)
 
-# The x86-64-v4 build (AVX-512; PREFETCHW, which every AVX-512 CPU has): `edmd` runs it in its
-# place on a CPU that supports it (include/edmd/isa_dispatch.hpp), 5-7% faster per collision on
-# the benchmark machine (benchmarks/LOG.md), with the same results bit for bit (tests/isa_variant_test.sh).
+# The x86-64-v4 build (AVX-512; PREFETCHW, which every AVX-512 CPU has) and the x86-64-v3 build
+# (AVX2, FMA, BMI: most CPUs without AVX-512): `edmd` runs the best of them that the CPU supports
+# in its place (include/edmd/isa_dispatch.hpp); on the benchmark machine v4 is 17-27% and v3
+# 17-20% faster per collision than the baseline (benchmarks/LOG.md), with the same results bit
+# for bit (tests/isa_variant_test.sh).
 include(CheckCXXCompilerFlag)
-set(EDMD_ISA_FLAGS -march=x86-64-v4 -mprfchw)
+set(EDMD_V4_FLAGS -march=x86-64-v4 -mprfchw)
 set(EDMD_ISA_POSSIBLE OFF)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   check_cxx_compiler_flag("-march=x86-64-v4 -mprfchw" EDMD_HAVE_V4_FLAG)
-  set(EDMD_ISA_POSSIBLE ${EDMD_HAVE_V4_FLAG})
+  check_cxx_compiler_flag("-march=x86-64-v3" EDMD_HAVE_V3_FLAG)
+  if(EDMD_HAVE_V4_FLAG AND EDMD_HAVE_V3_FLAG)
+    set(EDMD_ISA_POSSIBLE ON)
+  endif()
 endif()
-option(EDMD_ISA_VARIANT "also build edmd for x86-64-v4 (AVX-512), run in its place on CPUs that have it" ${EDMD_ISA_POSSIBLE})
+option(EDMD_ISA_VARIANT "also build edmd for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2), run in its place on CPUs that have them" ${EDMD_ISA_POSSIBLE})
 if(EDMD_ISA_VARIANT AND NOT EDMD_ISA_POSSIBLE)
-  message(FATAL_ERROR "EDMD_ISA_VARIANT needs an x86-64 GCC or Clang that accepts -march=x86-64-v4")
+  message(FATAL_ERROR "EDMD_ISA_VARIANT needs an x86-64 GCC or Clang that accepts -march=x86-64-v4 and -march=x86-64-v3")
 endif()
 if(EDMD_ISA_VARIANT)
   edmd_engine_library(edmd_lib_v4 "x86-64-v4")
   set_target_properties(edmd_lib_v4 PROPERTIES OUTPUT_NAME edmd-x86-64-v4)
+  edmd_engine_library(edmd_lib_v3 "x86-64-v3")
+  set_target_properties(edmd_lib_v3 PROPERTIES OUTPUT_NAME edmd-x86-64-v3)
 endif()
-
 # The command line on one build of the library.
 function(edmd_cli name lib)
   add_executable(${name} app/main.cpp)
@@ -92,8 +100,9 @@ endfunction()
 edmd_cli(edmd edmd::edmd)
 if(EDMD_ISA_VARIANT)
   edmd_cli(edmd-x86-64-v4 edmd_lib_v4)
-  target_compile_definitions(edmd PRIVATE EDMD_DISPATCH_TO="edmd-x86-64-v4")
-  add_dependencies(edmd edmd-x86-64-v4)  # building edmd builds what it runs in its place
+  edmd_cli(edmd-x86-64-v3 edmd_lib_v3)
+  target_compile_definitions(edmd PRIVATE EDMD_DISPATCH_V4="edmd-x86-64-v4" EDMD_DISPATCH_V3="edmd-x86-64-v3")
+  add_dependencies(edmd edmd-x86-64-v4 edmd-x86-64-v3)  # building edmd builds what it runs in its place
 endif()
 
 # Installation: library, headers, CLI and a CMake package, so that another project can
@@ -107,7 +116,7 @@ install(TARGETS edmd_lib edmd EXPORT edmdTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(EDMD_ISA_VARIANT)
-  install(TARGETS edmd-x86-64-v4 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})  # next to edmd: found there
+  install(TARGETS edmd-x86-64-v4 edmd-x86-64-v3 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})  # next to edmd: found there
 endif()
 install(DIRECTORY include/edmd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT edmdTargets NAMESPACE edmd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/edmd)

@@ -41,28 +41,32 @@ edmd_add_test(checkpoint_test)
 add_test(NAME checkpoint_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_restart_test.sh $<TARGET_FILE:edmd>)
 set_tests_properties(checkpoint_restart PROPERTIES LABELS reliability TIMEOUT 600)
 
-# The kernels, lists and engine tests again on the x86-64-v4 build of the library (its own
-# AVX2 pair kernel and record gather, include/edmd/pair_kernel.hpp, src/simulation.cpp): one
-# ctest, skipped where the CPU lacks x86-64-v4 (the executable would not start there).
+# The kernels, lists and engine tests again on the x86-64-v4 and x86-64-v3 builds of the library
+# (their AVX2 pair kernels and record gathers, include/edmd/pair_kernel.hpp, src/simulation.cpp;
+# v4's AVX-512 grid query and range test): one ctest each, skipped where the CPU lacks the level
+# (the executable would not start there).
 if(EDMD_ISA_VARIANT)
-  add_executable(neighbour_list_test_v4 neighbour_list_test.cpp)
-  target_link_libraries(neighbour_list_test_v4 PRIVATE edmd_lib_v4 GTest::gtest_main)
-  target_include_directories(neighbour_list_test_v4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-  target_compile_definitions(neighbour_list_test_v4 PRIVATE
-    EDMD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" EDMD_BINARY="$<TARGET_FILE:edmd>")
-  add_test(NAME neighbour_list_test_v4
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_if_v4.sh $<TARGET_FILE:edmd> $<TARGET_FILE:neighbour_list_test_v4>)
-  set_tests_properties(neighbour_list_test_v4 PROPERTIES LABELS unit TIMEOUT 300 SKIP_RETURN_CODE 77)
+  foreach(level v4 v3)
+    add_executable(neighbour_list_test_${level} neighbour_list_test.cpp)
+    target_link_libraries(neighbour_list_test_${level} PRIVATE edmd_lib_${level} GTest::gtest_main)
+    target_include_directories(neighbour_list_test_${level} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+    target_compile_definitions(neighbour_list_test_${level} PRIVATE
+      EDMD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" EDMD_BINARY="$<TARGET_FILE:edmd>")
+    add_test(NAME neighbour_list_test_${level}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_if_isa.sh x86-64-${level} $<TARGET_FILE:edmd>
+                     $<TARGET_FILE:neighbour_list_test_${level}>)
+    set_tests_properties(neighbour_list_test_${level} PROPERTIES LABELS unit TIMEOUT 300 SKIP_RETURN_CODE 77)
+  endforeach()
 endif()
 
 # The version in the binary and its files is the source tree's (refreshed at every build).
 add_test(NAME version_stamp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_stamp_test.sh $<TARGET_FILE:edmd> ${PROJECT_SOURCE_DIR})
 set_tests_properties(version_stamp PROPERTIES LABELS reliability TIMEOUT 120 SKIP_RETURN_CODE 77)
 
-# The x86-64-v4 build of the engine gives the baseline's bits (no fused multiply-adds; the same
+# The x86-64-v4 and x86-64-v3 builds of the engine give the baseline's bits (no fused multiply-adds; the same
 # runs, the same files) and `edmd` runs it where the CPU can. Needs objdump, h5diff, h5dump.
 if(EDMD_ISA_VARIANT)
   add_test(NAME isa_variant COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/isa_variant_test.sh
-           $<TARGET_FILE:edmd> $<TARGET_FILE:edmd-x86-64-v4>)
+           $<TARGET_FILE:edmd> $<TARGET_FILE:edmd-x86-64-v4> $<TARGET_FILE:edmd-x86-64-v3>)
   set_tests_properties(isa_variant PROPERTIES LABELS reliability TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()

@@ -289,8 +289,8 @@ int cli_main(int argc, char** argv) {
 // Anything the command line itself throws outside its handlers (setting up the parser, a bad
 // allocation) is reported like every other error instead of terminating the process.
 int main(int argc, char** argv) {
-#if defined(EDMD_DISPATCH_TO)
-  edmd::exec_isa_variant(argv, EDMD_DISPATCH_TO, "edmd");  // the faster build of this engine, if it can run
+#if defined(EDMD_DISPATCH_V4)
+  edmd::exec_isa_variant(argv, EDMD_DISPATCH_V4, EDMD_DISPATCH_V3, "edmd");  // a faster build of this engine, if it can run
 #endif
   try {
     return cli_main(argc, argv);

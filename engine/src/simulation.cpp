@@ -406,7 +406,7 @@ Simulation::NextEvent Simulation::next_event(std::uint32_t i) const noexcept {
       const std::uint32_t m = std::min(kChunk, n - base);
       double zlo = zi, zhi = zi;
 #if defined(__AVX2__)
-      // The x86-64-v4 build: four records at a time, each two aligned 32-byte loads
+      // The x86-64-v3 and v4 builds: four records at a time, each two aligned 32-byte loads
       // ([x y z vx], [vy vz t -]) transposed in registers, and the advance to now in four lanes
       // (the scalar loop's operations, lane for lane). Lanes past m repeat the last partner: the
       // kernel's padding, and no change to the z extent.

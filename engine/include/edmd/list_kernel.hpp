@@ -5,7 +5,7 @@
 // A rebuild examines ~80 candidates and keeps ~13; whether a candidate is kept is a coin toss for
 // a branch predictor, and under shear the closest approach along x over the candidate's list life
 // is one more coin toss (does dx change sign?). So the test is branch free, two candidates per
-// SSE2 instruction (the x86-64 baseline) or four per AVX2 instruction (the x86-64-v4 build); the
+// SSE2 instruction (the x86-64 baseline) or four per AVX2 instruction (the v3 and v4 builds); the
 // scalar version performs the same IEEE operations in the same order on each lane and gives the
 // same bits (tests/neighbour_list_test).
 #include <array>

@@ -3,11 +3,11 @@
 //
 // pair_time_unit (collision.hpp) with the minimum image of the shearing-periodic box, without
 // branches: about half the neighbours recede, a coin toss for a branch predictor. Two lanes per
-// instruction with SSE2 (the x86-64 baseline, no -march needed), four with AVX2 (the x86-64-v4
-// build, engine/CMakeLists.txt); elsewhere the same arithmetic one lane at a time. All perform
+// instruction with SSE2 (the x86-64 baseline, no -march needed), four with AVX2 (the x86-64-v3 and
+// x86-64-v4 builds, engine/CMakeLists.txt); elsewhere the same arithmetic one lane at a time. All perform
 // the same IEEE operations in the same order on each lane (no FMA: -ffp-contract=off), so they
 // give the same bits. (An AVX version behind a run-time dispatch per call measured 15-25% slower
-// per collision on the Intel machine and was dropped; the v4 build is chosen once, at start-up.)
+// per collision on the Intel machine and was dropped; the v3/v4 build is chosen once, at start-up.)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -1,7 +1,7 @@
 #pragma once
 // Lane operations for the branch-free kernels (pair_kernel.hpp, list_kernel.hpp): one kernel
-// body for every vector width the build has. SSE2 is the x86-64 baseline; AVX2 and AVX-512 are
-// compiled only into the x86-64-v4 build (engine/CMakeLists.txt). Every operation is a single
+// body for every vector width the build has. SSE2 is the x86-64 baseline; AVX2 is compiled into
+// the x86-64-v3 and v4 builds, AVX-512 into v4 only (engine/CMakeLists.txt). Every operation is a single
 // IEEE operation per lane (no FMA: -ffp-contract=off) or an exact select, so a kernel gives the
 // same bits at every width.
 #include <cstdint>
@@ -103,7 +103,7 @@ struct Avx512 {
 };
 #endif
 
-// The width the kernels use: four lanes in the x86-64-v4 build (eight measured slower at ~12
+// The width the kernels use: four lanes in the x86-64-v3 and v4 builds (eight measured slower at ~12
 // partners per list: benchmarks/LOG.md), two in the baseline. The rebuild's range test runs
 // eight lanes first in the v4 build (~80 candidates per rebuild).
 #if defined(__AVX2__)
