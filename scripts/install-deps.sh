@@ -7,7 +7,7 @@ packages=(
   libhdf5-dev hdf5-tools libeigen3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   snakemake gnuplot-nox python3-yaml python3-jsonschema python3-numpy
-  clang-tidy cppcheck
+  clang-tidy cppcheck procps
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -235,15 +235,18 @@ LOG="$R/logs/runs/$RUN.log"
 [ "$STUB" = 1 ] && export EDMD_STUB_SLEEP=20
 
 interrupt() {  # $1: what to signal (snakemake | group), $2: signal
-  rm -f "$LOG"
+  # The checkpoint an earlier interruption left would make this run a resume of its last
+  # fraction, short enough to finish before the signal (a quick run takes ~1.5 s): start afresh.
+  rm -f "$LOG" "$H5.checkpoint"
   setsid "${SMK[@]}" --force "$H5" > "$T/interrupt_$1_$2.log" 2>&1 &
   local pid=$! n=0
-  # wait until edmd has started (the rule echoes the command first; edmd itself prints progress
-  # only every 5 s, and a quick run can finish within that, so do not wait for its own output)
-  until [ -f "$LOG" ] && [ "$(wc -l < "$LOG")" -ge 1 ]; do
-    sleep 0.1; n=$((n + 1)); [ $n -lt 600 ] || fail "edmd did not start"
+  # wait until the engine process itself runs (edmd prints progress only every 5 s, and a quick
+  # run can finish within that, so do not wait for its output): in the new session, a process
+  # whose command line starts with the engine, not the rule's shell that names it
+  until pgrep -s "$pid" -f "^[^ ]*(edmd[^ ]*|python3 [^ ]*edmd_stub\.py) run .*$RUN" > /dev/null; do
+    sleep 0.05; n=$((n + 1)); [ $n -lt 1200 ] || fail "edmd did not start"
   done
-  sleep 0.5
+  sleep 0.2  # its signal handlers are installed at start-up
   if [ "$1" = group ]; then kill -s "$2" -- "-$pid"; else kill -s "$2" "$pid"; fi
   wait "$pid" || true
 }
