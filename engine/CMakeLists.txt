@@ -67,9 +67,9 @@ set_target_properties(edmd_lib PROPERTIES OUTPUT_NAME edmd)
 
 # The x86-64-v4 build (AVX-512; PREFETCHW, which every AVX-512 CPU has) and the x86-64-v3 build
 # (AVX2, FMA, BMI: most CPUs without AVX-512): `edmd` runs the best of them that the CPU supports
-# in its place (include/edmd/isa_dispatch.hpp); on the benchmark machine v4 is 17-27% and v3
-# 17-20% faster per collision than the baseline (benchmarks/LOG.md), with the same results bit
-# for bit (tests/isa_variant_test.sh).
+# in its place (include/edmd/isa_dispatch.hpp); on the benchmark machine v4 is 22-33% and v3
+# 17-24% faster per collision than the baseline (benchmarks/LOG.md, session 17), with the same
+# results bit for bit (tests/isa_variant_test.sh).
 include(CheckCXXCompilerFlag)
 set(EDMD_V4_FLAGS -march=x86-64-v4 -mprfchw)
 set(EDMD_ISA_POSSIBLE OFF)

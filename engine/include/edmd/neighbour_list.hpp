@@ -406,14 +406,14 @@ std::size_t CentreGrid::query_impl(const Query& q, std::vector<std::uint32_t>& o
         const int first = std::min(ncols, nx - col0);
         n = copy_run<Per>(base + static_cast<std::uint32_t>(col0), first, out, o, cap, n);
         if (first < ncols) n = copy_run<Per>(base, ncols - first, out, o, cap, n);
-        if (++row == ny) row = 0;
-        continue;
-      }
+      } else
 #endif
-      int col = col0;
-      for (int c = 0; c < ncols; ++c) {
-        n = copy_cell<Per>(base + static_cast<std::uint32_t>(col), out, o, cap, n);
-        if (++col == nx) col = 0;
+      {
+        int col = col0;
+        for (int c = 0; c < ncols; ++c) {
+          n = copy_cell<Per>(base + static_cast<std::uint32_t>(col), out, o, cap, n);
+          if (++col == nx) col = 0;
+        }
       }
       if (++row == ny) row = 0;
     }
