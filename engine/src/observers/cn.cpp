@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "edmd/checkpoint.hpp"
 #include "edmd/error.hpp"
@@ -22,21 +27,68 @@ CnObserver::CnObserver(const ObserverContext& ctx, const CnParams& p)
   pending_.reserve(std::max<std::size_t>(1, p_.calibration_collisions));
 }
 
+CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept {
+  static_assert(kSlots == 8 && offsetof(Slots, t) == 32);
+  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
+  LineMasks m;
+#if defined(__AVX2__)
+  const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(l.partner));
+  const __m256 tf = _mm256_load_ps(l.t);
+  const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
+  const __m256d rd = _mm256_set1_pd(rel), md = _mm256_set1_pd(memory);
+  auto bits = [](__m256i v) { return static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(v))); };
+  m.hit = bits(_mm256_cmpeq_epi32(p, _mm256_set1_epi32(static_cast<int>(key))));
+  m.free = bits(_mm256_cmpeq_epi32(p, _mm256_set1_epi32(-1)));
+  m.old = static_cast<std::uint32_t>(
+      _mm256_movemask_ps(_mm256_cmp_ps(_mm256_sub_ps(_mm256_set1_ps(now), tf), _mm256_set1_ps(mem), _CMP_GT_OQ)));
+  m.recent = static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(rd, t0), md, _CMP_NGT_UQ))) |
+             static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(rd, t1), md, _CMP_NGT_UQ))) << 4;
+#else
+  m = LineMasks{};
+  for (std::uint32_t s = 0; s < kSlots; ++s) {
+    m.hit |= static_cast<std::uint32_t>(l.partner[s] == key) << s;
+    m.free |= static_cast<std::uint32_t>(l.partner[s] == kEmpty) << s;
+    m.old |= static_cast<std::uint32_t>(now - l.t[s] > mem) << s;
+    m.recent |= static_cast<std::uint32_t>(!(rel - static_cast<double>(l.t[s]) > memory)) << s;
+  }
+#endif
+  return m;
+}
+
 void CnObserver::sweep(double t) {
   const double shift = t - base_;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
+    // A slot whose pair is older than the memory time is freed, the others re-based on t. A free
+    // slot (time -inf) counts as forgotten and stays free. Branch free (whether a slot is free or
+    // forgotten is a coin toss); AVX2: a line in a few instructions, the same operations.
     Slots& r = slots_[i];
+#if defined(__AVX2__)
+    const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.partner));
+    const __m256 tf = _mm256_load_ps(r.t);
+    const __m256d sh = _mm256_set1_pd(shift), md = _mm256_set1_pd(memory_);
+    const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
+    const auto forget = static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t0), md, _CMP_GT_OQ))) |
+                        static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t1), md, _CMP_GT_OQ))) << 4;
+    const __m256i empty = _mm256_set1_epi32(-1);
+    const auto free = static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(p, empty))));
+    entries_ -= static_cast<std::size_t>(__builtin_popcount(forget & ~free));
+    const __m256i lane = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
+    const __m256i drop = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(forget)), lane), lane);
+    const __m256 moved = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(t1, sh)), _mm256_cvtpd_ps(_mm256_sub_pd(t0, sh)));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(r.partner), _mm256_blendv_epi8(p, empty, drop));
+    _mm256_store_ps(r.t, _mm256_blendv_ps(moved, _mm256_set1_ps(-std::numeric_limits<float>::infinity()),
+                                          _mm256_castsi256_ps(drop)));
+#else
+    std::size_t gone = 0;
     for (std::uint32_t s = 0; s < kSlots; ++s) {
-      if (r.partner[s] == kEmpty) continue;
-      const double age = shift - static_cast<double>(r.t[s]);
-      if (age > memory_) {
-        r.partner[s] = kEmpty;
-        r.t[s] = -std::numeric_limits<float>::infinity();
-        --entries_;
-      } else {
-        r.t[s] = static_cast<float>(static_cast<double>(r.t[s]) - shift);
-      }
+      const double ts = r.t[s];
+      const bool forget = shift - ts > memory_;
+      gone += static_cast<std::size_t>(forget && r.partner[s] != kEmpty);
+      r.partner[s] = forget ? kEmpty : r.partner[s];
+      r.t[s] = forget ? -std::numeric_limits<float>::infinity() : static_cast<float>(ts - shift);
     }
+    entries_ -= gone;
+#endif
     if (!overflows(i)) continue;
     auto& v = overflow_[i];
     const std::size_t before = v.size();
@@ -75,17 +127,13 @@ void CnObserver::on_collision(const Collision& c) {
   Slots& r = slots_[lo];
   Slots& q = slots_[hi];
   const double rel = t - base_;
-  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory_);
-  // The pair's slot and the forgotten (or free) slots of both lines as bit masks (owner's in
-  // the low byte): compares over whole lines, no search loop (where the pair sits is a coin
-  // toss for a branch predictor).
-  std::uint32_t hit = 0, old = 0;
-  for (std::uint32_t s = 0; s < kSlots; ++s) {
-    hit |= static_cast<std::uint32_t>(r.partner[s] == hi) << s;
-    old |= static_cast<std::uint32_t>(now - r.t[s] > mem) << s;
-    hit |= static_cast<std::uint32_t>(q.partner[s] == lo) << (s + kSlots);
-    old |= static_cast<std::uint32_t>(now - q.t[s] > mem) << (s + kSlots);
-  }
+  const auto now = static_cast<float>(rel);
+  // The pair's slot, the forgotten (or free) slots, the free ones and the recent ones of both
+  // lines as bit masks (owner's in the low byte): compares over whole lines, no search loop
+  // (where the pair sits is a coin toss for a branch predictor), and no load that waits for the
+  // slot's index.
+  const LineMasks mr = line_masks(r, hi, rel, memory_), mq = line_masks(q, lo, rel, memory_);
+  const std::uint32_t hit = mr.hit | mq.hit << kSlots, old = mr.old | mq.old << kSlots;
   bool interval = true;  // the pair did not collide within the memory time (or never)
   bool found = false;
   // overflows() first: rarely true, so predicted; hit == 0 is a coin toss (new or forgotten pairs).
@@ -104,8 +152,9 @@ void CnObserver::on_collision(const Collision& c) {
       const auto s = static_cast<std::uint32_t>(__builtin_ctz(hit != 0 ? hit : old));
       Slots& line = s < kSlots ? r : q;
       const std::uint32_t k = s % kSlots;
-      interval = hit == 0 || rel - static_cast<double>(line.t[k]) > memory_;
-      entries_ += line.partner[k] == kEmpty ? 1 : 0;
+      // A pair sits in one slot only: hit has at most one bit.
+      interval = (hit & (mr.recent | mq.recent << kSlots)) == 0;
+      entries_ += ((mr.free | mq.free << kSlots) >> s) & 1u;
       line.partner[k] = s < kSlots ? hi : lo;
       line.t[k] = now;
     } else {

@@ -99,6 +99,14 @@ class CnObserver : public obs::BlockedObserver {
   static std::uint32_t owner(std::uint32_t i, std::uint32_t j) noexcept {
     return ((i ^ j) & 1u) != 0 ? std::min(i, j) : std::max(i, j);
   }
+  // Bit s of each mask is slot s of a line: hit, it holds partner `key`; free, it is free; old,
+  // its pair is forgotten or it is free (now - t > mem in float arithmetic, as the slots hold
+  // times: the slot may be reused); recent, its pair collided within the memory time (double
+  // arithmetic: decides P_interval). AVX2: compares over the whole line, not per slot.
+  struct LineMasks {
+    std::uint32_t hit = 0, free = 0, old = 0, recent = 0;
+  };
+  static LineMasks line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept;
   void sweep(double t);
   bool overflows(std::size_t i) const noexcept { return ((has_overflow_[i / 64] >> (i % 64)) & 1u) != 0; }
   void add(double c, bool eligible, bool interval, double* row) const;
