@@ -41,21 +41,25 @@ edmd_add_test(checkpoint_test)
 add_test(NAME checkpoint_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_restart_test.sh $<TARGET_FILE:edmd>)
 set_tests_properties(checkpoint_restart PROPERTIES LABELS reliability TIMEOUT 600)
 
-# The kernels, lists and engine tests again on the x86-64-v4 and x86-64-v3 builds of the library
-# (their AVX2 pair kernels and record gathers, include/edmd/pair_kernel.hpp, src/simulation.cpp;
-# v4's AVX-512 grid query and range test): one ctest each, skipped where the CPU lacks the level
-# (the executable would not start there).
+# The kernels, lists and engine tests, and the observers' unit tests, again on the x86-64-v4 and
+# x86-64-v3 builds of the library (their AVX2 pair kernels and record gathers,
+# include/edmd/pair_kernel.hpp, src/simulation.cpp; v4's AVX-512 grid query and range test; the
+# AVX2 slot compares and sweep of `cn`, src/observers/cn.cpp): one ctest each, skipped where the
+# CPU lacks the level (the executable would not start there).
 if(EDMD_ISA_VARIANT)
   foreach(level v4 v3)
-    add_executable(neighbour_list_test_${level} neighbour_list_test.cpp)
-    target_link_libraries(neighbour_list_test_${level} PRIVATE edmd_lib_${level} GTest::gtest_main)
-    target_include_directories(neighbour_list_test_${level} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-    target_compile_definitions(neighbour_list_test_${level} PRIVATE
-      EDMD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" EDMD_BINARY="$<TARGET_FILE:edmd>")
-    add_test(NAME neighbour_list_test_${level}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_if_isa.sh x86-64-${level} $<TARGET_FILE:edmd>
-                     $<TARGET_FILE:neighbour_list_test_${level}>)
-    set_tests_properties(neighbour_list_test_${level} PROPERTIES LABELS unit TIMEOUT 300 SKIP_RETURN_CODE 77)
+    foreach(base neighbour_list_test observers_test)
+      set(name ${base}_${level})
+      add_executable(${name} ${base}.cpp)
+      target_link_libraries(${name} PRIVATE edmd_lib_${level} GTest::gtest_main)
+      target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+      target_compile_definitions(${name} PRIVATE
+        EDMD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" EDMD_BINARY="$<TARGET_FILE:edmd>")
+      add_test(NAME ${name}
+               COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_if_isa.sh x86-64-${level} $<TARGET_FILE:edmd>
+                       $<TARGET_FILE:${name}>)
+      set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 300 SKIP_RETURN_CODE 77)
+    endforeach()
   endforeach()
 endif()
 

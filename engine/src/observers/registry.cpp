@@ -24,17 +24,17 @@ const std::vector<ObserverInfo>& observer_catalogue() {
        "omega0) (Figs. 2b, 3, 4); a few flops per collision, +0-2% production time (measured, edmd_bench --observers)"},
       {"cn",
        "histograms P_all(|c_n|) and P_interval(|c_n|) (pair did not collide during the preceding 1/gammadot) "
-       "(Figs. 5, 6); a look-up in two prefetched cache lines of recent partners per collision, +5-8% production time"},
+       "(Figs. 5, 6); a look-up in two prefetched cache lines of recent partners per collision, +3.5-4.5% production time (AVX2 builds)"},
       {"rdf",
        "radial distribution g(r), bins 0.001 up to r = 1.1 then 0.01 up to 4, and its contact peak (Fig. 2a); a "
-       "snapshot every 20 collisions per particle (11-30 ms each at N ~ 9000), +21-28% (nu 0.40) to +55-63% (nu 0.58) "
+       "snapshot every 20 collisions per particle (11-30 ms each at N ~ 9000), +21-32% (nu 0.40) to +55-65% (nu 0.58) "
        "production time"},
       {"corr",
        "spatial velocity correlations C^(g)_ab(R), all 27 components, R <= 10 in steps of 0.1 (Fig. 7); a "
        "snapshot every 2 collisions per particle (1.2-2.6 ms each at N ~ 9000), +17-33% (nu 0.40) to +39-64% (nu 0.58)"},
       {"profile",
        "profiles of nu, u_x and T along z (20 slabs) and the uniformity verdict (uniform, uniformity_*); a "
-       "snapshot every collision per particle (0.1-0.2 ms each at N ~ 9000), +3-11% production time"},
+       "snapshot every collision per particle (0.1-0.2 ms each at N ~ 9000), +3-14% production time"},
   };
   return c;
 }
