@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fmt/format.h>
 #include <numbers>
 
@@ -733,8 +734,9 @@ void Simulation::rebase_frame() {
     x = _mm256_blendv_pd(x, _mm256_add_pd(x, shift), below);
     if (_mm256_movemask_pd(_mm256_or_pd(_mm256_cmp_pd(z, up, _CMP_GE_OQ), _mm256_cmp_pd(z, down, _CMP_LT_OQ))) != 0)
       break;
-    alignas(16) std::uint32_t cell[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(cell), grid_.cell_of4(wrap(x, vlx), wrap(y, vly), z));
+    std::uint32_t cell[4];
+    const __m128i cells = grid_.cell_of4(wrap(x, vlx), wrap(y, vly), z);
+    std::memcpy(cell, &cells, sizeof cell);
     for (std::uint32_t k = 0; k < 4; ++k) {
       p_[i + k].cell = (p_[i + k].cell & ~kCellMask) | cell[k];
       grid_.insert(cell[k], i + k);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 
 #if defined(__AVX2__)
@@ -32,7 +33,8 @@ CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, 
   const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
   LineMasks m;
 #if defined(__AVX2__)
-  const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(l.partner));
+  __m256i p;
+  std::memcpy(&p, l.partner, sizeof p);  // an aligned load (memcpy: no cast)
   const __m256 tf = _mm256_load_ps(l.t);
   const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
   const __m256d rd = _mm256_set1_pd(rel), md = _mm256_set1_pd(memory);
@@ -63,7 +65,8 @@ void CnObserver::sweep(double t) {
     // forgotten is a coin toss); AVX2: a line in a few instructions, the same operations.
     Slots& r = slots_[i];
 #if defined(__AVX2__)
-    const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(r.partner));
+    __m256i p;
+    std::memcpy(&p, r.partner, sizeof p);
     const __m256 tf = _mm256_load_ps(r.t);
     const __m256d sh = _mm256_set1_pd(shift), md = _mm256_set1_pd(memory_);
     const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
@@ -75,7 +78,8 @@ void CnObserver::sweep(double t) {
     const __m256i lane = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
     const __m256i drop = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(forget)), lane), lane);
     const __m256 moved = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(t1, sh)), _mm256_cvtpd_ps(_mm256_sub_pd(t0, sh)));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(r.partner), _mm256_blendv_epi8(p, empty, drop));
+    const __m256i kept = _mm256_blendv_epi8(p, empty, drop);
+    std::memcpy(r.partner, &kept, sizeof kept);
     _mm256_store_ps(r.t, _mm256_blendv_ps(moved, _mm256_set1_ps(-std::numeric_limits<float>::infinity()),
                                           _mm256_castsi256_ps(drop)));
 #else
