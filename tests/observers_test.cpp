@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -460,6 +461,70 @@ TEST(Cn, PairMemoryMatchesAMapOfLastCollisions) {
   EXPECT_LT(interval, 0.9 * eligible);
   EXPECT_GE(cn.memory_peak(), peak);        // nothing within the memory time is forgotten
   EXPECT_LE(cn.memory_peak(), 3 * peak);   // and older pairs are swept
+}
+
+// The vector forms of the slot-line look-up and sweep (SSE2 in the baseline build, AVX2 in the
+// v3/v4 builds: observers_test_v3/_v4) against the scalar references, bit for bit, on random lines
+// with free slots, the key present or absent, and times exactly at the memory boundary in float
+// and in double arithmetic.
+TEST(Cn, SlotLineMasksAndSweepMatchTheScalarReference) {
+  using S = CnObserver::Slots;
+  Rng rng(23);
+  const double memory = 1.0;
+  int boundary = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    S l{};
+    // Multiples of 1/64: rel - memory is exact in float, so the boundary is hit exactly in both.
+    const double rel = std::floor(80.0 * rng.uniform()) / 64.0;
+    const auto key = static_cast<std::uint32_t>(rng.uniform() * 12);
+    for (std::uint32_t s = 0; s < CnObserver::kSlots; ++s) {
+      const double u = rng.uniform();
+      if (u < 0.25) {
+        l.partner[s] = CnObserver::kEmpty;
+        l.t[s] = -std::numeric_limits<float>::infinity();
+        continue;
+      }
+      l.partner[s] = static_cast<std::uint32_t>(rng.uniform() * 12);
+      // A quarter of the slots exactly one memory time before `rel` (the boundary of both tests).
+      const double t = u < 0.45 ? rel - memory : rel - 1.5 * memory * rng.uniform();
+      l.t[s] = static_cast<float>(t);
+      boundary += u < 0.45 ? 1 : 0;
+    }
+    const auto a = CnObserver::line_masks(l, key, rel, memory);
+    const auto b = CnObserver::line_masks_reference(l, key, rel, memory);
+    ASSERT_EQ(a.hit, b.hit) << trial;
+    ASSERT_EQ(a.free, b.free) << trial;
+    ASSERT_EQ(a.old, b.old) << trial;
+    ASSERT_EQ(a.recent, b.recent) << trial;
+    S v = l, r = l;
+    // Every third sweep exactly one memory time after a slot's time (the boundary of its test).
+    const auto s0 = static_cast<std::uint32_t>(trial) % CnObserver::kSlots;
+    const double shift = trial % 3 == 0 && l.partner[s0] != CnObserver::kEmpty
+                             ? static_cast<double>(l.t[s0]) + memory
+                             : 0.5 * rng.uniform() + (trial % 7 == 0 ? 0.0 : 0.25);
+    ASSERT_EQ(CnObserver::sweep_line(v, shift, memory), CnObserver::sweep_line_reference(r, shift, memory)) << trial;
+    ASSERT_EQ(std::memcmp(&v, &r, sizeof v), 0) << trial;
+  }
+  EXPECT_GT(boundary, 10000);
+  // The masks mean what they say on one hand-made line.
+  S l{};
+  for (std::uint32_t s = 0; s < CnObserver::kSlots; ++s) {
+    l.partner[s] = s < 6 ? s + 10 : CnObserver::kEmpty;
+    l.t[s] = s < 6 ? 0.25f * static_cast<float>(s) : -std::numeric_limits<float>::infinity();
+  }
+  const auto m = CnObserver::line_masks(l, 13, 1.6, 1.0);  // slot 3 holds 13; t = 0, .25, .5 are older than 0.6
+  EXPECT_EQ(m.hit, 1u << 3);
+  EXPECT_EQ(m.free, 0xC0u);
+  EXPECT_EQ(m.old, 0xC7u);
+  EXPECT_EQ(m.recent, 0x38u);
+  S w = l;
+  EXPECT_EQ(CnObserver::sweep_line(w, 1.3, 1.0), 2u);  // t = 0 and 0.25 are older than 1 at 1.3
+  EXPECT_EQ(w.partner[0], CnObserver::kEmpty);
+  EXPECT_EQ(w.partner[1], CnObserver::kEmpty);
+  EXPECT_EQ(w.partner[2], 12u);
+  EXPECT_EQ(w.t[2], static_cast<float>(0.5 - 1.3));  // re-based on 1.3
+  EXPECT_EQ(w.t[0], -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(w.partner[6], CnObserver::kEmpty);
 }
 
 TEST(Cn, PairMemoryForgetsPairsOlderThanTheTimeUnit) {

@@ -8,6 +8,8 @@
 
 #if defined(__AVX2__)
 #include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
 #endif
 
 #include "edmd/checkpoint.hpp"
@@ -45,54 +47,118 @@ CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, 
       _mm256_movemask_ps(_mm256_cmp_ps(_mm256_sub_ps(_mm256_set1_ps(now), tf), _mm256_set1_ps(mem), _CMP_GT_OQ)));
   m.recent = static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(rd, t0), md, _CMP_NGT_UQ))) |
              static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(rd, t1), md, _CMP_NGT_UQ))) << 4;
+#elif defined(__SSE2__)
+  // The same compares four (ids, floats) or two (doubles) lanes at a time.
+  __m128i p0, p1;
+  std::memcpy(&p0, l.partner, sizeof p0);
+  std::memcpy(&p1, l.partner + 4, sizeof p1);
+  const __m128 t0 = _mm_load_ps(l.t), t1 = _mm_load_ps(l.t + 4);
+  auto bits = [](__m128i v) { return static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(v))); };
+  const __m128i k = _mm_set1_epi32(static_cast<int>(key)), e = _mm_set1_epi32(-1);
+  m.hit = bits(_mm_cmpeq_epi32(p0, k)) | bits(_mm_cmpeq_epi32(p1, k)) << 4;
+  m.free = bits(_mm_cmpeq_epi32(p0, e)) | bits(_mm_cmpeq_epi32(p1, e)) << 4;
+  const __m128 n = _mm_set1_ps(now), mf = _mm_set1_ps(mem);
+  m.old = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmpgt_ps(_mm_sub_ps(n, t0), mf))) |
+          static_cast<std::uint32_t>(_mm_movemask_ps(_mm_cmpgt_ps(_mm_sub_ps(n, t1), mf))) << 4;
+  const __m128d rd = _mm_set1_pd(rel), md = _mm_set1_pd(memory);
+  auto recent = [&](__m128d t) { return static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmpngt_pd(_mm_sub_pd(rd, t), md))); };
+  m.recent = recent(_mm_cvtps_pd(t0)) | recent(_mm_cvtps_pd(_mm_movehl_ps(t0, t0))) << 2 |
+             recent(_mm_cvtps_pd(t1)) << 4 | recent(_mm_cvtps_pd(_mm_movehl_ps(t1, t1))) << 6;
 #else
-  m = LineMasks{};
+  m = line_masks_reference(l, key, rel, memory);
+#endif
+  return m;
+}
+
+CnObserver::LineMasks CnObserver::line_masks_reference(const Slots& l, std::uint32_t key, double rel,
+                                                       double memory) noexcept {
+  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
+  LineMasks m;
   for (std::uint32_t s = 0; s < kSlots; ++s) {
     m.hit |= static_cast<std::uint32_t>(l.partner[s] == key) << s;
     m.free |= static_cast<std::uint32_t>(l.partner[s] == kEmpty) << s;
     m.old |= static_cast<std::uint32_t>(now - l.t[s] > mem) << s;
     m.recent |= static_cast<std::uint32_t>(!(rel - static_cast<double>(l.t[s]) > memory)) << s;
   }
-#endif
   return m;
+}
+
+std::uint32_t CnObserver::sweep_line(Slots& l, double shift, double memory) noexcept {
+  // A slot whose pair is older than the memory time is freed, the others re-based by `shift`. A
+  // free slot (time -inf) counts as forgotten and stays free. Branch free (whether a slot is free
+  // or forgotten is a coin toss); SSE2 / AVX2: a line in a few instructions, the same operations.
+#if defined(__AVX2__)
+  __m256i p;
+  std::memcpy(&p, l.partner, sizeof p);
+  const __m256 tf = _mm256_load_ps(l.t);
+  const __m256d sh = _mm256_set1_pd(shift), md = _mm256_set1_pd(memory);
+  const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
+  const auto forget = static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t0), md, _CMP_GT_OQ))) |
+                      static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t1), md, _CMP_GT_OQ))) << 4;
+  const __m256i empty = _mm256_set1_epi32(-1);
+  const auto free = static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(p, empty))));
+  const auto gone = static_cast<std::uint32_t>(__builtin_popcount(forget & ~free));
+  const __m256i lane = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
+  const __m256i drop = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(forget)), lane), lane);
+  const __m256 moved = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(t1, sh)), _mm256_cvtpd_ps(_mm256_sub_pd(t0, sh)));
+  const __m256i kept = _mm256_blendv_epi8(p, empty, drop);
+  std::memcpy(l.partner, &kept, sizeof kept);
+  _mm256_store_ps(l.t, _mm256_blendv_ps(moved, _mm256_set1_ps(-std::numeric_limits<float>::infinity()),
+                                        _mm256_castsi256_ps(drop)));
+  return gone;
+#elif defined(__SSE2__)
+  __m128i p0, p1;
+  std::memcpy(&p0, l.partner, sizeof p0);
+  std::memcpy(&p1, l.partner + 4, sizeof p1);
+  const __m128 t0 = _mm_load_ps(l.t), t1 = _mm_load_ps(l.t + 4);
+  const __m128d sh = _mm_set1_pd(shift), md = _mm_set1_pd(memory);
+  const __m128d d[4] = {_mm_cvtps_pd(t0), _mm_cvtps_pd(_mm_movehl_ps(t0, t0)), _mm_cvtps_pd(t1),
+                        _mm_cvtps_pd(_mm_movehl_ps(t1, t1))};
+  std::uint32_t forget = 0;
+  for (int q = 0; q < 4; ++q)
+    forget |= static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmpgt_pd(_mm_sub_pd(sh, d[q]), md))) << (2 * q);
+  const __m128i e = _mm_set1_epi32(-1);
+  const auto free = static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(p0, e)))) |
+                    static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(p1, e)))) << 4;
+  const auto gone = static_cast<std::uint32_t>(__builtin_popcount(forget & ~free));
+  const __m128i lane = _mm_set_epi32(8, 4, 2, 1);
+  const __m128i drop0 = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(forget & 15u)), lane), lane);
+  const __m128i drop1 = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(forget >> 4)), lane), lane);
+  const __m128 moved0 = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(d[0], sh)), _mm_cvtpd_ps(_mm_sub_pd(d[1], sh)));
+  const __m128 moved1 = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(d[2], sh)), _mm_cvtpd_ps(_mm_sub_pd(d[3], sh)));
+  const __m128 inf = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+  auto pick = [](__m128i m, __m128i a, __m128i b) { return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b)); };
+  auto pickf = [](__m128i m, __m128 a, __m128 b) {
+    const __m128 mf = _mm_castsi128_ps(m);
+    return _mm_or_ps(_mm_and_ps(mf, a), _mm_andnot_ps(mf, b));
+  };
+  const __m128i k0 = pick(drop0, e, p0), k1 = pick(drop1, e, p1);
+  std::memcpy(l.partner, &k0, sizeof k0);
+  std::memcpy(l.partner + 4, &k1, sizeof k1);
+  _mm_store_ps(l.t, pickf(drop0, inf, moved0));
+  _mm_store_ps(l.t + 4, pickf(drop1, inf, moved1));
+  return gone;
+#else
+  return sweep_line_reference(l, shift, memory);
+#endif
+}
+
+std::uint32_t CnObserver::sweep_line_reference(Slots& l, double shift, double memory) noexcept {
+  std::uint32_t gone = 0;
+  for (std::uint32_t s = 0; s < kSlots; ++s) {
+    const double ts = l.t[s];
+    const bool forget = shift - ts > memory;
+    gone += static_cast<std::uint32_t>(forget && l.partner[s] != kEmpty);
+    l.partner[s] = forget ? kEmpty : l.partner[s];
+    l.t[s] = forget ? -std::numeric_limits<float>::infinity() : static_cast<float>(ts - shift);
+  }
+  return gone;
 }
 
 void CnObserver::sweep(double t) {
   const double shift = t - base_;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    // A slot whose pair is older than the memory time is freed, the others re-based on t. A free
-    // slot (time -inf) counts as forgotten and stays free. Branch free (whether a slot is free or
-    // forgotten is a coin toss); AVX2: a line in a few instructions, the same operations.
-    Slots& r = slots_[i];
-#if defined(__AVX2__)
-    __m256i p;
-    std::memcpy(&p, r.partner, sizeof p);
-    const __m256 tf = _mm256_load_ps(r.t);
-    const __m256d sh = _mm256_set1_pd(shift), md = _mm256_set1_pd(memory_);
-    const __m256d t0 = _mm256_cvtps_pd(_mm256_castps256_ps128(tf)), t1 = _mm256_cvtps_pd(_mm256_extractf128_ps(tf, 1));
-    const auto forget = static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t0), md, _CMP_GT_OQ))) |
-                        static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(sh, t1), md, _CMP_GT_OQ))) << 4;
-    const __m256i empty = _mm256_set1_epi32(-1);
-    const auto free = static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(p, empty))));
-    entries_ -= static_cast<std::size_t>(__builtin_popcount(forget & ~free));
-    const __m256i lane = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
-    const __m256i drop = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(forget)), lane), lane);
-    const __m256 moved = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(t1, sh)), _mm256_cvtpd_ps(_mm256_sub_pd(t0, sh)));
-    const __m256i kept = _mm256_blendv_epi8(p, empty, drop);
-    std::memcpy(r.partner, &kept, sizeof kept);
-    _mm256_store_ps(r.t, _mm256_blendv_ps(moved, _mm256_set1_ps(-std::numeric_limits<float>::infinity()),
-                                          _mm256_castsi256_ps(drop)));
-#else
-    std::size_t gone = 0;
-    for (std::uint32_t s = 0; s < kSlots; ++s) {
-      const double ts = r.t[s];
-      const bool forget = shift - ts > memory_;
-      gone += static_cast<std::size_t>(forget && r.partner[s] != kEmpty);
-      r.partner[s] = forget ? kEmpty : r.partner[s];
-      r.t[s] = forget ? -std::numeric_limits<float>::infinity() : static_cast<float>(ts - shift);
-    }
-    entries_ -= gone;
-#endif
+    entries_ -= sweep_line(slots_[i], shift, memory_);
     if (!overflows(i)) continue;
     auto& v = overflow_[i];
     const std::size_t before = v.size();

@@ -62,6 +62,28 @@ class CnObserver : public obs::BlockedObserver {
   // <c_n^2>/4 over P_interval: the width of the rarer of the two distributions.
   std::vector<NamedEstimate> accuracy_estimates(const ScalarsObserver& scalars) const override;
 
+  // One line of the pair memory (see the private members) and its two hot operations, public
+  // for the tests, which compare each build's vector form with the scalar reference.
+  static constexpr std::uint32_t kSlots = 8;
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  struct alignas(64) Slots {
+    std::uint32_t partner[kSlots];  // kEmpty: free
+    float t[kSlots];                // time - base_ (-inf when free: always forgotten)
+  };
+  // Bit s of each mask is slot s of a line: hit, it holds partner `key`; free, it is free; old,
+  // its pair is forgotten or it is free (now - t > mem in float arithmetic, as the slots hold
+  // times: the slot may be reused); recent, its pair collided within the memory time (double
+  // arithmetic: decides P_interval). SSE2 / AVX2: compares over the whole line, not per slot.
+  struct LineMasks {
+    std::uint32_t hit = 0, free = 0, old = 0, recent = 0;
+  };
+  static LineMasks line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept;
+  static LineMasks line_masks_reference(const Slots& l, std::uint32_t key, double rel, double memory) noexcept;
+  // The sweep of one line, re-based by `shift`: frees the slots older than `memory` (a free slot
+  // stays free), returns how many held a pair.
+  static std::uint32_t sweep_line(Slots& l, double shift, double memory) noexcept;
+  static std::uint32_t sweep_line_reference(Slots& l, double shift, double memory) noexcept;
+
  protected:
   void save_extra(ckpt::Writer& w, const std::string& prefix) const override;
   void load_extra(const ckpt::Reader& r, const std::string& prefix) override;
@@ -87,26 +109,12 @@ class CnObserver : public obs::BlockedObserver {
   // 1.25 memory times are held. Inline times are floats relative to the last sweep
   // (|t - base| < 1.25 memory: rounding below 1.5e-7 of the memory time, which only decides
   // pairs colliding that close to exactly one memory time apart).
-  static constexpr std::uint32_t kSlots = 8;
-  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
-  struct alignas(64) Slots {
-    std::uint32_t partner[kSlots];  // kEmpty: free
-    float t[kSlots];                // time - base_ (-inf when free: always forgotten)
-  };
   // The pair is kept by one of its particles chosen by parity (the lower index if i + j is odd,
   // else the higher): every particle keeps about half of its pairs, whatever its index (keeping
   // all at the lower index overflows the low indices' slots at nu = 0.40).
   static std::uint32_t owner(std::uint32_t i, std::uint32_t j) noexcept {
     return ((i ^ j) & 1u) != 0 ? std::min(i, j) : std::max(i, j);
   }
-  // Bit s of each mask is slot s of a line: hit, it holds partner `key`; free, it is free; old,
-  // its pair is forgotten or it is free (now - t > mem in float arithmetic, as the slots hold
-  // times: the slot may be reused); recent, its pair collided within the memory time (double
-  // arithmetic: decides P_interval). AVX2: compares over the whole line, not per slot.
-  struct LineMasks {
-    std::uint32_t hit = 0, free = 0, old = 0, recent = 0;
-  };
-  static LineMasks line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept;
   void sweep(double t);
   bool overflows(std::size_t i) const noexcept { return ((has_overflow_[i / 64] >> (i % 64)) & 1u) != 0; }
   void add(double c, bool eligible, bool interval, double* row) const;
