@@ -32,9 +32,9 @@ CnObserver::CnObserver(const ObserverContext& ctx, const CnParams& p)
 
 CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept {
   static_assert(kSlots == 8 && offsetof(Slots, t) == 32);
-  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
   LineMasks m;
 #if defined(__AVX2__)
+  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
   __m256i p;
   std::memcpy(&p, l.partner, sizeof p);  // an aligned load (memcpy: no cast)
   const __m256 tf = _mm256_load_ps(l.t);
@@ -49,6 +49,7 @@ CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, 
              static_cast<std::uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(rd, t1), md, _CMP_NGT_UQ))) << 4;
 #elif defined(__SSE2__)
   // The same compares four (ids, floats) or two (doubles) lanes at a time.
+  const auto now = static_cast<float>(rel), mem = static_cast<float>(memory);
   __m128i p0, p1;
   std::memcpy(&p0, l.partner, sizeof p0);
   std::memcpy(&p1, l.partner + 4, sizeof p1);
