@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <fmt/format.h>
 #include <numbers>
 
@@ -703,47 +702,7 @@ void Simulation::rebase_frame() {
   frame_shift_ = le_.at(now_);
   t_frame_ = now_ + frame_period_;
   grid_.clear();
-  const auto n = static_cast<std::uint32_t>(p_.size());
-  std::uint32_t i = 0;
-#if defined(__AVX2__)
-  // Every centre re-binned, ~1 per collision at e = 0.70, nu = 0.40 (a frame every ~N
-  // collisions): centre_cell four centres at a time, the same operations lane by lane (the
-  // same cells), then the inserts in index order as below.
-  const double lx = box_.L[0], ly = box_.L[1], lz = box_.L[2], hz = 0.5 * lz;
-  const __m256d rate = _mm256_set1_pd(box_.shear_rate), ft = _mm256_set1_pd(frame_time_);
-  const __m256d vlx = _mm256_set1_pd(lx), vly = _mm256_set1_pd(ly), vlz = _mm256_set1_pd(lz);
-  const __m256d up = _mm256_set1_pd(hz), down = _mm256_set1_pd(-hz), shift = _mm256_set1_pd(frame_shift_);
-  const __m256d zero = _mm256_setzero_pd();
-  auto wrap = [&](__m256d v, __m256d l) {  // wrap_periodic
-    v = _mm256_sub_pd(v, _mm256_mul_pd(l, _mm256_floor_pd(_mm256_div_pd(v, l))));
-    v = _mm256_blendv_pd(v, _mm256_sub_pd(v, l), _mm256_cmp_pd(v, l, _CMP_GE_OQ));
-    return _mm256_blendv_pd(v, zero, _mm256_cmp_pd(v, zero, _CMP_LT_OQ));
-  };
-  for (; i + 4 <= n; i += 4) {
-    const Centre* c = &centre_[i];
-    const __m256d xr = _mm256_set_pd(c[3].xr, c[2].xr, c[1].xr, c[0].xr);
-    __m256d y = _mm256_cvtps_pd(_mm_set_ps(c[3].y, c[2].y, c[1].y, c[0].y));
-    __m256d z = _mm256_cvtps_pd(_mm_set_ps(c[3].z, c[2].z, c[1].z, c[0].z));
-    __m256d x = _mm256_add_pd(xr, _mm256_mul_pd(_mm256_mul_pd(rate, z), ft));
-    // One image step at most each way (a centre is within a skin of the box); else the scalar loop.
-    const __m256d above = _mm256_cmp_pd(z, up, _CMP_GE_OQ);
-    z = _mm256_blendv_pd(z, _mm256_sub_pd(z, vlz), above);
-    x = _mm256_blendv_pd(x, _mm256_sub_pd(x, shift), above);
-    const __m256d below = _mm256_cmp_pd(z, down, _CMP_LT_OQ);
-    z = _mm256_blendv_pd(z, _mm256_add_pd(z, vlz), below);
-    x = _mm256_blendv_pd(x, _mm256_add_pd(x, shift), below);
-    if (_mm256_movemask_pd(_mm256_or_pd(_mm256_cmp_pd(z, up, _CMP_GE_OQ), _mm256_cmp_pd(z, down, _CMP_LT_OQ))) != 0)
-      break;
-    std::uint32_t cell[4];
-    const __m128i cells = grid_.cell_of4(wrap(x, vlx), wrap(y, vly), z);
-    std::memcpy(cell, &cells, sizeof cell);
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      p_[i + k].cell = (p_[i + k].cell & ~kCellMask) | cell[k];
-      grid_.insert(cell[k], i + k);
-    }
-  }
-#endif
-  for (; i < n; ++i) {
+  for (std::uint32_t i = 0; i < p_.size(); ++i) {
     double x, y, z;
     const std::uint32_t c = centre_cell(i, x, y, z);
     p_[i].cell = (p_[i].cell & ~kCellMask) | c;

@@ -33,7 +33,7 @@
 #include "edmd/lees_edwards.hpp"
 #include "edmd/particle.hpp"
 
-#if defined(__AVX2__)
+#if defined(__AVX512F__)
 #include <immintrin.h>
 #elif defined(__SSE2__)
 #include <emmintrin.h>
@@ -236,18 +236,6 @@ class CentreGrid {
   // Z in [-Lz/2, Lz/2) (clamped against round-off).
   std::uint32_t cell_of(double x, double y, double z) const noexcept;
 
-#if defined(__AVX2__)
-  // cell_of of four points, lane by lane the same operations (the same cells).
-  __m128i cell_of4(__m256d x, __m256d y, __m256d z) const noexcept {
-    auto axis = [&](__m256d v, int k) {
-      const __m128i i = _mm256_cvttpd_epi32(_mm256_floor_pd(_mm256_mul_pd(v, _mm256_set1_pd(inv_w_[k]))));
-      return _mm_min_epi32(_mm_max_epi32(i, _mm_setzero_si128()), _mm_set1_epi32(n_[k] - 1));
-    };
-    const __m128i ix = axis(x, 0), iy = axis(y, 1), iz = axis(_mm256_sub_pd(z, _mm256_set1_pd(z0_)), 2);
-    const __m128i nx = _mm_set1_epi32(n_[0]), ny = _mm_set1_epi32(n_[1]);
-    return _mm_add_epi32(ix, _mm_mullo_epi32(nx, _mm_add_epi32(iy, _mm_mullo_epi32(ny, iz))));
-  }
-#endif
   void clear() noexcept;
   void insert(std::uint32_t c, std::uint32_t i);
   void remove(std::uint32_t c, std::uint32_t i) noexcept;
