@@ -31,7 +31,7 @@
 //   edmd_bench [--repeat 3] [--cpp 50] [--quick] [--case SUBSTRING] [--no-workload]
 //              [--observers] [--obs-repeat 5] [--obs-cpp 200] [--obs-case SUBSTRING]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
-//              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]
+//              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1|2]
 //              [--order prepared|random|morton] [--start theory|hot]
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -534,7 +534,7 @@ int main(int argc, char** argv) {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
                  "                  [--observers] [--obs-repeat R] [--obs-cpp C] [--obs-case SUBSTRING]\n"
-                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1]\n"
+                 "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1|2]\n"
                  "                  [--order prepared|random|morton] [--start theory|hot]\n");
       return 2;
     }

@@ -63,6 +63,17 @@ TEST(EventCalendar, RunnerUpOverAllLevelsIsTheSecondEvent) {
         continue;
       }
       ASSERT_EQ(cal.runner_up(32), order[1]) << "n = " << n << ", round " << round;
+      const auto ahead = cal.runner_ups(32, 32);
+      ASSERT_EQ(ahead.second, order[1]) << "n = " << n << ", round " << round;
+      if (n > 2) ASSERT_EQ(ahead.third, order[2]) << "n = " << n << ", round " << round;
+      for (int levels = 0; levels < 4; ++levels)
+        for (int down = 0; down < 3; ++down) {
+          const auto g = cal.runner_ups(levels, down);
+          ASSERT_LT(g.second, n);
+          ASSERT_LT(g.third, n);
+          EXPECT_EQ(g.second, cal.runner_up(levels));
+          EXPECT_GE(t[g.third], t[order[0]]);
+        }
       for (int levels = 0; levels < 4; ++levels) {
         const std::uint32_t g = cal.runner_up(levels);
         ASSERT_LT(g, n);

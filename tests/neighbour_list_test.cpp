@@ -676,15 +676,17 @@ TEST(Engine, PrefetchHookNamesEachCollidingPairFirst) {
   EXPECT_TRUE(no.named.empty());
 }
 
-// The lookahead only prefetches: the same collisions bit for bit with it on and off.
+// The lookahead only prefetches: the same collisions bit for bit with it off, one and two deep.
 TEST(Engine, LookaheadChangesNoBit) {
   Rng rng(12);
   const Box box = test::cubic_box(4 * 125, 0.45, 1.0);
   auto p = test::fcc(box, 5, rng);
   test::thermalise(box, p, 1.0, rng);
-  const EngineTuning off{.lookahead = 0}, on{.lookahead = 1};
-  const auto a = run_events(box, p, 0.8, 20000, &off), b = run_events(box, p, 0.8, 20000, &on);
+  const EngineTuning off{.lookahead = 0}, on{.lookahead = 1}, deep{.lookahead = 2};
+  const auto a = run_events(box, p, 0.8, 20000, &off), b = run_events(box, p, 0.8, 20000, &on),
+             c = run_events(box, p, 0.8, 20000, &deep);
   expect_same_events(a, b);
+  expect_same_events(a, c);
 }
 
 // Lists that live a single frame expire at the next frame boundary. Samples re-base the clock;

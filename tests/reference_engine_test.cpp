@@ -99,8 +99,10 @@ INSTANTIATE_TEST_SUITE_P(
                       // Lists that live one frame (they expire at the next frame boundary).
                       Case{"single_frame_lists", 0.45, 0.9, 1.0, 3, 0, 3000,
                            EngineTuning{.list_lifetime = 0.25, .frame_period = 0.175}},
-                      // The large-N lookahead prefetch forced on at small N.
-                      Case{"lookahead_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 1}}),
+                      // The large-N lookahead prefetches forced on at small N (one and two
+                      // events deep).
+                      Case{"lookahead_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 1}},
+                      Case{"lookahead2_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 2}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

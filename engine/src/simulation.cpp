@@ -20,6 +20,10 @@ constexpr double kRangeMargin = 1e-5;
 constexpr double kQueryMargin = 2e-5;
 // Auto lookahead from this many particles (EngineTuning::lookahead).
 constexpr std::size_t kLookaheadMin = 16384;
+// Two events deep from this many (~50 MB of state, beyond a 32 MB L3: the misses are DRAM
+// accesses there). Measured (benchmarks/LOG.md): -6% per collision at N = 1e6, +4% at 97 556,
+// +10..+18% below 11 000, where the runner-up search costs more than the misses it hides.
+constexpr std::size_t kLookahead2Min = 262144;
 // Room left between the box half-edge and the reach of a list, so that the minimum image of a
 // listed pair is unique for the whole life of the list.
 constexpr double kImageRoom = 0.1;
@@ -117,7 +121,8 @@ void Simulation::configure_lists() {
   while (std::floor(box_.L[0] / cell) * std::floor(box_.L[1] / cell) * std::floor(box_.L[2] / cell) >= kCellMask)
     cell *= 1.1;
   cell = std::max(cell, 0.25);
-  lookahead_ = tuning_.lookahead < 0 ? p_.size() >= kLookaheadMin : tuning_.lookahead > 0;
+  lookahead_ = tuning_.lookahead >= 0 ? std::min(tuning_.lookahead, 2)
+                                      : (p_.size() >= kLookahead2Min ? 2 : (p_.size() >= kLookaheadMin ? 1 : 0));
   refresh_expiry_table();
   const double zcell = cell;
   grid_.reset(box_, {cell, cell, zcell}, p_.size());
@@ -529,6 +534,7 @@ StopReason Simulation::run(const StopCondition& stop) {
   }
   const auto nsys = static_cast<std::uint32_t>(p_.size());
   StopReason reason = StopReason::time;
+  std::uint32_t started = nsys;  // the slot whose first links the lookahead started last round
   for (;;) {
     const std::uint32_t i = calendar_.top();
     now_ = calendar_.top_time();
@@ -537,14 +543,31 @@ StopReason Simulation::run(const StopCondition& stop) {
       continue;
     }
     // Large N: an event starts with a chain of cache misses (its prediction, the partner's
-    // record, the list head, the list block), each waiting for the one before. The next event is
-    // almost always the calendar's runner-up, so its chain is started one event early, in
-    // stages: the first links now, the second (which needs them) after this event's work, the
-    // third when it comes due (process_pair).
+    // record, the list head, the list block, the neighbours' records), each waiting for the one
+    // before. The next events are almost always the calendar's runner-ups, so the chain of the
+    // next event is started early, in stages. Depth 1: its first links now, the second (which
+    // need them) after this event's work, the third when it comes due (process_pair). Depth 2
+    // (beyond the L3 cache): the first links of the third event now as well, so that the next
+    // event's second links can start now and its neighbours' records after this event's work.
     std::uint32_t ahead = nsys;
-    if (lookahead_) {
-      ahead = calendar_.runner_up(6);
-      if (ahead < nsys) {
+    bool staged = false;
+    if (lookahead_ > 0) {
+      if (lookahead_ > 1) {
+        const auto g = calendar_.runner_ups(6, 2);
+        ahead = g.second;
+        staged = ahead == started && ahead < nsys;
+        if (g.third < nsys && g.third != ahead) {
+          __builtin_prefetch(&pred_[g.third]);
+          __builtin_prefetch(&p_[g.third], 1);
+          nl_.prefetch_head(g.third);
+        }
+        started = g.third;
+      } else {
+        ahead = calendar_.runner_up(6);
+      }
+      if (staged) {
+        stage_partner(ahead);
+      } else if (ahead < nsys) {
         __builtin_prefetch(&pred_[ahead]);
         __builtin_prefetch(&p_[ahead], 1);
         nl_.prefetch_head(ahead);
@@ -560,14 +583,24 @@ StopReason Simulation::run(const StopCondition& stop) {
       rebuild_list(i);
     }
     if (ahead < nsys) {
-      const std::uint32_t pj = pred_[ahead].partner;
-      __builtin_prefetch(&p_[pj], 1);
-      nl_.prefetch_head(pj);
-      nl_.prefetch_block(ahead);
-      calendar_.prefetch_leaf(ahead);
+      if (staged) {
+        const std::uint32_t* blk = nl_.block(ahead);
+        for (std::uint32_t k = 1, n = blk[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[blk[k]]);
+        nl_.prefetch_block(pred_[ahead].partner);
+      } else {
+        stage_partner(ahead);
+      }
     }
     if (((counts_.events() & 0xFFFF) == 0)) check_progress();
   }
+}
+
+void Simulation::stage_partner(std::uint32_t e) const noexcept {
+  const std::uint32_t pj = pred_[e].partner;
+  __builtin_prefetch(&p_[pj], 1);
+  nl_.prefetch_head(pj);
+  nl_.prefetch_block(e);
+  calendar_.prefetch_leaf(e);
 }
 
 void Simulation::check_progress() {
@@ -590,7 +623,7 @@ void Simulation::process_pair(std::uint32_t i) {
   // i's list is needed whether the prediction is stale (re-predict i) or not.
   nl_.prefetch_block(i);
   nl_.prefetch_head(j);
-  if (lookahead_) {
+  if (lookahead_ > 0) {
     // The lookahead of the previous event has (usually) brought i's list block and j's list
     // head: start i's neighbours and j's block now rather than after the collision arithmetic.
     const std::uint32_t* bi = nl_.block(i);
@@ -610,7 +643,7 @@ void Simulation::process_pair(std::uint32_t i) {
   // Large N: the neighbour lists of both and the neighbours' records are cache misses one behind
   // the other; start them all before the collision arithmetic (with the lookahead, j's block
   // was started above).
-  if (!lookahead_) nl_.prefetch_block(j);
+  if (lookahead_ == 0) nl_.prefetch_block(j);
   for (const Observer* o : prefetch_obs_) o->prefetch(i, j);
   advance(b);
   Collision c;

@@ -92,6 +92,48 @@ class EventCalendar {
     }
     return best;
   }
+  // Guesses at the second and third events, for a prefetch two events deep: the second as
+  // runner_up(levels); the third the earlier of the second-best of those siblings and of the
+  // off-path children on the first `down` levels below the best sibling (the third event lies
+  // in one of the two). Exact with all levels; a hint otherwise, never for the order. Slots
+  // fall back to the winner where no candidate is visited.
+  struct Ahead {
+    std::uint32_t second, third;
+  };
+  Ahead runner_ups(int levels, int down) const noexcept {
+    if (n_ < 2) return {0u, 0u};
+    const std::uint32_t w = win_[1], leaf = w + n_;
+    const int depth = 31 - __builtin_clz(leaf);
+    const int m = levels < depth ? levels : depth;
+    const double inf = std::numeric_limits<double>::infinity();
+    std::uint32_t best = 0, w1 = w, w2 = w;
+    double t1 = inf, t2 = inf;
+    // Selects, not branches: which sibling is earlier is a coin toss.
+    for (int d = 1; d <= m; ++d) {
+      const std::uint32_t sib = (leaf >> (depth - d)) ^ 1u;
+      const double ts = time_[sib];
+      const std::uint32_t ws = winner(sib);
+      const bool lt1 = ts < t1, lt2 = ts < t2;
+      w2 = lt1 ? w1 : (lt2 ? ws : w2);
+      t2 = lt1 ? t1 : (lt2 ? ts : t2);
+      w1 = lt1 ? ws : w1;
+      t1 = lt1 ? ts : t1;
+      best = lt1 ? sib : best;
+    }
+    // Down the best sibling's subtree along its winner's path.
+    std::uint32_t node = best;
+    for (int d = 0; d < down && node != 0 && node < n_; ++d) {
+      const std::uint32_t left = 2 * node;
+      const bool on_left = winner(left) == w1;
+      const std::uint32_t off = on_left ? left + 1 : left;
+      const double to = time_[off];
+      const bool lt = to < t2;
+      w2 = lt ? winner(off) : w2;
+      t2 = lt ? to : t2;
+      node = on_left ? left : left + 1;
+    }
+    return {w1, w2};
+  }
   void prefetch_leaf(std::uint32_t slot) const noexcept { __builtin_prefetch(time_.data() + slot + n_, 1); }
   std::uint32_t top() const noexcept { return n_ < 2 ? 0u : win_[1]; }
   double top_time() const noexcept { return n_ < 2 ? time_[n_] : time_[1]; }

@@ -82,8 +82,10 @@ struct EngineTuning {
                              // expire at frame boundaries (auto: a quarter of the list lifetime)
   double cell_width = 0;     // edge of the shell grid's cells, sigma (auto: the list range 1 + 2 skin;
                              // under shear 1.15)
-  int lookahead = -1;        // prefetch the likely next event's records during the current one: 1 on, 0 off,
-                             // -1 auto (on from 16384 particles: below that the hot state is cached)
+  int lookahead = -1;        // prefetch the likely next events' records during the current one: 0 off,
+                             // 1 the next event, 2 the next two (the second one's first links); -1 auto (1
+                             // from 16384 particles, below which the hot state is cached; 2 from 262144,
+                             // beyond the L3 cache)
 };
 
 struct StopCondition {
@@ -223,6 +225,9 @@ class Simulation {
   void rebase_frame();
   void rebase_clock();
   void schedule_system() noexcept;
+  // The lookahead's second links of event slot e: its partner's record and list head, its own
+  // list block and calendar leaf (its prediction must be in cache or on its way).
+  void stage_partner(std::uint32_t e) const noexcept;
   void check_progress();
   void configure_lists();
 
@@ -246,7 +251,7 @@ class Simulation {
   std::vector<double> last_collision_;  // TC model only (relative times)
   std::vector<std::uint32_t> scratch_;  // candidates of a list query, then its hits
   std::uint32_t last_candidates_ = 0;
-  bool lookahead_ = false;
+  int lookahead_ = 0;  // depth: 0, 1, 2
   std::vector<Observer*> collision_obs_, sample_obs_;
   std::vector<const Observer*> prefetch_obs_;  // the collision observers that want prefetch()
 
