@@ -565,6 +565,7 @@ StopReason Simulation::run(const StopCondition& stop) {
       } else {
         ahead = calendar_.runner_up(6);
       }
+      // cppcheck-suppress knownConditionTrueFalse ; `started` is the last round's slot (not followed across rounds)
       if (staged) {
         stage_partner(ahead);
       } else if (ahead < nsys) {
