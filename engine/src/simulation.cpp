@@ -556,11 +556,7 @@ StopReason Simulation::run(const StopCondition& stop) {
         const auto g = calendar_.runner_ups(6, 2);
         ahead = g.second;
         staged = ahead == started && ahead < nsys;
-        if (g.third < nsys && g.third != ahead) {
-          __builtin_prefetch(&pred_[g.third]);
-          __builtin_prefetch(&p_[g.third], 1);
-          nl_.prefetch_head(g.third);
-        }
+        if (g.third < nsys && g.third != ahead) stage_prediction(g.third);
         started = g.third;
       } else {
         ahead = calendar_.runner_up(6);
@@ -569,9 +565,7 @@ StopReason Simulation::run(const StopCondition& stop) {
       if (staged) {
         stage_partner(ahead);
       } else if (ahead < nsys) {
-        __builtin_prefetch(&pred_[ahead]);
-        __builtin_prefetch(&p_[ahead], 1);
-        nl_.prefetch_head(ahead);
+        stage_prediction(ahead);
       }
     }
     if (pred_[i].partner != i) {
@@ -585,8 +579,7 @@ StopReason Simulation::run(const StopCondition& stop) {
     }
     if (ahead < nsys) {
       if (staged) {
-        const std::uint32_t* blk = nl_.block(ahead);
-        for (std::uint32_t k = 1, n = blk[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[blk[k]]);
+        prefetch_neighbours(ahead);
         nl_.prefetch_block(pred_[ahead].partner);
       } else {
         stage_partner(ahead);
@@ -594,6 +587,17 @@ StopReason Simulation::run(const StopCondition& stop) {
     }
     if (((counts_.events() & 0xFFFF) == 0)) check_progress();
   }
+}
+
+void Simulation::stage_prediction(std::uint32_t e) const noexcept {
+  __builtin_prefetch(&pred_[e]);
+  __builtin_prefetch(&p_[e], 1);
+  nl_.prefetch_head(e);
+}
+
+void Simulation::prefetch_neighbours(std::uint32_t e) const noexcept {
+  const std::uint32_t* blk = nl_.block(e);
+  for (std::uint32_t k = 1, n = blk[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[blk[k]]);
 }
 
 void Simulation::stage_partner(std::uint32_t e) const noexcept {
@@ -627,8 +631,7 @@ void Simulation::process_pair(std::uint32_t i) {
   if (lookahead_ > 0) {
     // The lookahead of the previous event has (usually) brought i's list block and j's list
     // head: start i's neighbours and j's block now rather than after the collision arithmetic.
-    const std::uint32_t* bi = nl_.block(i);
-    for (std::uint32_t k = 1, n = bi[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[bi[k]]);
+    prefetch_neighbours(i);
     nl_.prefetch_block(j);
   }
   calendar_.prefetch(i);
@@ -693,10 +696,7 @@ void Simulation::process_pair(std::uint32_t i) {
     last_collision_[j] = now_;
   }
   ++counts_.collisions;
-  {
-    const std::uint32_t* bj = nl_.block(j);
-    for (std::uint32_t k = 1, n = bj[0] & 0xFFFFu; k <= n; ++k) __builtin_prefetch(&p_[bj[k]]);
-  }
+  prefetch_neighbours(j);
   predict_both(i, j);
   // After the predictions, not before: an observer's first touch of its own per-pair memory is a
   // cache miss at large tables, and the predictions give the prefetch above time to land. The

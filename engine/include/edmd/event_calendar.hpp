@@ -76,22 +76,9 @@ class EventCalendar {
   // earliest over all levels; with event times spread evenly over the slots it lies on the
   // highest k levels with probability 1 - 2^-k. A hint for prefetching, never for the order:
   // the winner is returned when no sibling is visited.
-  std::uint32_t runner_up(int levels) const noexcept {
-    if (n_ < 2) return 0u;
-    const std::uint32_t w = win_[1], leaf = w + n_;
-    const int depth = 31 - __builtin_clz(leaf);
-    const int m = levels < depth ? levels : depth;
-    std::uint32_t best = w;
-    double tb = std::numeric_limits<double>::infinity();
-    for (int d = 1; d <= m; ++d) {
-      const std::uint32_t sib = (leaf >> (depth - d)) ^ 1u;
-      const double ts = time_[sib];
-      const std::uint32_t ws = winner(sib);
-      best = ts < tb ? ws : best;
-      tb = ts < tb ? ts : tb;
-    }
-    return best;
-  }
+  // (runner_ups without its third guess: inlined with down = 0, the second-best bookkeeping is
+  // dead code and drops out.)
+  std::uint32_t runner_up(int levels) const noexcept { return runner_ups(levels, 0).second; }
   // Guesses at the second and third events, for a prefetch two events deep: the second as
   // runner_up(levels); the third the earlier of the second-best of those siblings and of the
   // off-path children on the first `down` levels below the best sibling (the third event lies

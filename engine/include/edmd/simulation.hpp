@@ -225,9 +225,13 @@ class Simulation {
   void rebase_frame();
   void rebase_clock();
   void schedule_system() noexcept;
-  // The lookahead's second links of event slot e: its partner's record and list head, its own
-  // list block and calendar leaf (its prediction must be in cache or on its way).
+  // The lookahead's links of event slot e. First: its prediction, record and list head. Second
+  // (its prediction in cache or on its way): its partner's record and list head, its own list
+  // block and calendar leaf. Last (its list block in cache or on its way): its neighbours'
+  // records, which process_pair also starts for both particles of a collision.
+  void stage_prediction(std::uint32_t e) const noexcept;
   void stage_partner(std::uint32_t e) const noexcept;
+  void prefetch_neighbours(std::uint32_t e) const noexcept;
   void check_progress();
   void configure_lists();
 
