@@ -231,7 +231,9 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   tag_[i] = static_cast<std::uint8_t>(tag);
 }
 
-double Simulation::expiry(std::uint32_t i) const noexcept { return expiry_of_tag_[tag_[i]]; }
+// The tag from i's own record, which every caller has in cache already; tag_ is for the
+// rebuild's candidates (at N ~ 1e6 a load of tag_[i] was a cache miss in every prediction).
+double Simulation::expiry(std::uint32_t i) const noexcept { return expiry_of_tag_[p_[i].cell >> 24]; }
 
 void Simulation::refresh_expiry_table() noexcept {
   // After every change of the frame clock (frame_time_, frame_index_), before the next expiry.
@@ -592,6 +594,7 @@ StopReason Simulation::run(const StopCondition& stop) {
 void Simulation::stage_prediction(std::uint32_t e) const noexcept {
   __builtin_prefetch(&pred_[e]);
   __builtin_prefetch(&p_[e], 1);
+  __builtin_prefetch(&centre_[e]);
   nl_.prefetch_head(e);
 }
 
@@ -603,6 +606,9 @@ void Simulation::prefetch_neighbours(std::uint32_t e) const noexcept {
 void Simulation::stage_partner(std::uint32_t e) const noexcept {
   const std::uint32_t pj = pred_[e].partner;
   __builtin_prefetch(&p_[pj], 1);
+  __builtin_prefetch(&centre_[pj]);
+  // A shell exit or expiry: the grid around its old centre (which it leaves) is where it will query.
+  if (pj == e) grid_.prefetch_near(p_[e].cell & kCellMask);
   nl_.prefetch_head(pj);
   nl_.prefetch_block(e);
   calendar_.prefetch_leaf(e);

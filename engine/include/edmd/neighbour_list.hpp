@@ -310,6 +310,23 @@ class CentreGrid {
     }
   }
   bool small() const noexcept { return small_; }
+  // Start loading cell c and its 26 neighbours (nine rows of three): the cells a list rebuilt
+  // near c will remove its particle from and query (large N; a hint only).
+  void prefetch_near(std::uint32_t c) const noexcept {
+    const int nx = n_[0], ny = n_[1], nz = n_[2];
+    const int ix = static_cast<int>(c % static_cast<std::uint32_t>(nx));
+    const int iy = static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
+    const int iz = static_cast<int>(c / static_cast<std::uint32_t>(nx * ny));
+    const int x0 = wrap(ix - 1, nx), x1 = wrap(ix + 1, nx);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int plane = nx * ny * wrap(iz + dz, nz);
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int row = plane + nx * wrap(iy + dy, ny);
+        __builtin_prefetch(&b_[static_cast<std::size_t>(row + x0) * words_]);
+        __builtin_prefetch(&b_[static_cast<std::size_t>(row + x1) * words_]);
+      }
+    }
+  }
   // Configure small() for queries of reach r.
   void set_reach(double r) noexcept;
 

@@ -225,10 +225,11 @@ class Simulation {
   void rebase_frame();
   void rebase_clock();
   void schedule_system() noexcept;
-  // The lookahead's links of event slot e. First: its prediction, record and list head. Second
-  // (its prediction in cache or on its way): its partner's record and list head, its own list
-  // block and calendar leaf. Last (its list block in cache or on its way): its neighbours'
-  // records, which process_pair also starts for both particles of a collision.
+  // The lookahead's links of event slot e. First: its prediction, record, shell centre and list
+  // head. Second (its prediction in cache or on its way): its partner's record, centre and list
+  // head, its own list block and calendar leaf, and for a list rebuild the grid cells around its
+  // old centre. Last (its list block in cache or on its way): its neighbours' records, which
+  // process_pair also starts for both particles of a collision.
   void stage_prediction(std::uint32_t e) const noexcept;
   void stage_partner(std::uint32_t e) const noexcept;
   void prefetch_neighbours(std::uint32_t e) const noexcept;
