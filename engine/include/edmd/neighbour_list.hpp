@@ -121,7 +121,13 @@ class NeighbourTable {
   const std::uint32_t* block(std::uint32_t i) const noexcept { return &pool_[head_[i]]; }
   // Start loading the block of i (large N: the block is a cache miss behind another).
   void prefetch_head(std::uint32_t i) const noexcept { __builtin_prefetch(&head_[i]); }
-  void prefetch_block(std::uint32_t i) const noexcept { __builtin_prefetch(&pool_[head_[i]]); }
+  // Both lines of a typical block: a list of ~13 (ν = 0.40) in a block of up to 16 words at any
+  // 8-byte offset nearly always straddles two (the pool's padding keeps b + 15 inside it).
+  void prefetch_block(std::uint32_t i) const noexcept {
+    const std::uint32_t* b = &pool_[head_[i]];
+    __builtin_prefetch(b);
+    __builtin_prefetch(b + 15);
+  }
   void push(std::uint32_t i, std::uint32_t j) {
     std::uint32_t h = pool_[head_[i]];
     if ((h & 0xFFFFu) == (h >> 16)) h = move(i, (h >> 16) + kStep);
