@@ -508,8 +508,9 @@ void Simulation::rebuild_list(std::uint32_t i) {
   // The query before i re-enters the grid: i is not among its own candidates. (Inserted after,
   // i ends its cell's members either way, so every other query sees the same order.)
   const std::uint32_t n = collect_neighbours(i);
-  // Large N: the new neighbours' records (the prediction below reads them) and list heads
-  // (the pushes) are cache misses: start them before the old neighbours' lists are walked.
+  // With the lookahead on (large N, as its other prefetches): the new neighbours' records (the
+  // prediction below reads them) and list heads (the pushes) are cache misses there; start them
+  // before the old neighbours' lists are walked.
   if (lookahead_ > 0)
     for (std::uint32_t k = 0; k < n; ++k) {
       __builtin_prefetch(&p_[scratch_[k]]);
