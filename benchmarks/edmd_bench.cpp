@@ -31,12 +31,14 @@
 //   edmd_bench [--repeat 3] [--cpp 50] [--quick] [--case SUBSTRING] [--no-workload]
 //              [--observers] [--obs-repeat 5] [--obs-cpp 200] [--obs-case SUBSTRING]
 //              [--scaling] [--scaling-max N] [--scaling-cpp C]
-//              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1|2]
+//              [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1|2] [--sort C]
+//              [--box LX,LY,LZ]
 //              [--order prepared|random|morton] [--start theory|hot]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <bit>
 #include <memory>
 #include <chrono>
@@ -57,6 +59,7 @@
 #include "edmd/isa_dispatch.hpp"
 #include "edmd/run.hpp"
 #include "edmd/simulation.hpp"
+#include "edmd/spatial_order.hpp"
 #include "edmd/version.hpp"
 #include "test_configs.hpp"
 
@@ -101,6 +104,10 @@ Order g_order = Order::prepared;
 enum class Start { theory, hot };
 Start g_start = Start::theory;
 
+// --box LX,LY,LZ: the workload's cases in this box instead of 20 x 10 x 40 (large-N sheared
+// runs; pick one with --case).
+std::array<double, 3> g_box{0, 0, 0};
+
 // T0 as `edmd run` chooses it (initial_temperature): 1 unsheared, 100 or the theory's steady T sheared.
 double start_temperature(double nu, double e, double rate) {
   RunParams p;
@@ -117,24 +124,19 @@ const char* order_name(Order o) {
 
 void reorder(const Box& box, std::vector<Particle>& p, Rng& rng) {
   if (g_order == Order::prepared || p.size() < 2) return;
-  std::vector<std::pair<std::uint64_t, std::size_t>> key(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    std::uint64_t c = 0;
-    if (g_order == Order::random) {
-      c = static_cast<std::uint64_t>(rng.uniform() * 0x1p53);
-    } else {
-      // x in [0, Lx), y in [0, Ly), z in [-Lz/2, Lz/2) (clamped against round-off): 21 bits each.
-      auto cell = [](double r) { return static_cast<std::uint64_t>(std::clamp(std::floor(r), 0.0, 2097151.0)); };
-      const std::uint64_t q[3] = {cell(p[k].x), cell(p[k].y), cell(p[k].z + 0.5 * box.L[2])};
-      for (int b = 20; b >= 0; --b)
-        for (const std::uint64_t qd : q) c = (c << 1) | ((qd >> b) & 1u);
-    }
-    key[k] = {c, k};
+  std::vector<std::uint32_t> from;
+  if (g_order == Order::random) {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> key(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k)
+      key[k] = {static_cast<std::uint64_t>(rng.uniform() * 0x1p53), static_cast<std::uint32_t>(k)};
+    std::sort(key.begin(), key.end());  // ties by the old index: deterministic
+    for (const auto& kv : key) from.push_back(kv.second);
+  } else {
+    from = z_order(box, p);
   }
-  std::sort(key.begin(), key.end());  // ties by the old index: deterministic
   // Not std::stable_sort on the records: its buffer ignores Particle's 64-byte alignment.
   std::vector<Particle> q(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) q[k] = p[key[k].second];
+  for (std::size_t k = 0; k < p.size(); ++k) q[k] = p[from[k]];
   p = std::move(q);
 }
 
@@ -159,7 +161,7 @@ struct Measure {
 };
 
 Measure once(const Case& k, double cpp, std::uint64_t seed) {
-  const Box box{k.box, k.rate};
+  const Box box{g_box[0] > 0 ? g_box : k.box, k.rate};
   Rng rng(seed);
   auto p = compress_lubachevsky_stillinger(box, particle_count(box, k.nu), rng, 0.05);
   impose_shear_flow(box, p, start_temperature(k.nu, k.e, k.rate), rng);
@@ -200,10 +202,11 @@ void workload(int repeat, double cpp, const std::string& only) {
       {"sheared e=0.70 nu=0.40", 0.40, 0.70, 1.0, {20, 10, 40}},
       {"sheared e=0.70 nu=0.58", 0.58, 0.70, 1.0, {20, 10, 40}},
   };
-  fmt::print("Workload: 20x10x40, production of {} collisions per particle after relaxation, scalar observers on, "
+  fmt::print("Workload: {}x{}x{}, production of {} collisions per particle after relaxation, scalar observers on, "
              "median of {} seeds, particle order {}, sheared states started at T0 = {} (20 strain units of "
              "relaxation). Load average at start: {}\n\n",
-             cpp, repeat, order_name(g_order), g_start == Start::hot ? "100" : "the kinetic theory's steady T",
+             g_box[0] > 0 ? g_box[0] : 20.0, g_box[0] > 0 ? g_box[1] : 10.0, g_box[0] > 0 ? g_box[2] : 40.0, cpp,
+             repeat, order_name(g_order), g_start == Start::hot ? "100" : "the kinetic theory's steady T",
              load_average());
   fmt::print("| case | N | M coll/s (CPU) | M coll/s (wall) | ns/coll (CPU) | stale/coll | rebuilds/coll | "
              "of which expiries | frame shifts/coll | boundary/coll | candidates/rebuild | mean list | "
@@ -497,7 +500,13 @@ int main(int argc, char** argv) {
     else if (arg("--obs-cpp")) obs_cpp = std::atof(argv[++a]);
     else if (arg("--scaling-max")) scaling_max = static_cast<std::size_t>(std::atof(argv[++a]));
     else if (arg("--scaling-cpp")) scaling_cpp = std::atof(argv[++a]);
-    else if (arg("--start")) {
+    else if (arg("--box")) {
+      if (std::sscanf(argv[++a], "%lf,%lf,%lf", &g_box[0], &g_box[1], &g_box[2]) != 3 ||
+          !(g_box[0] > 0 && g_box[1] > 0 && g_box[2] > 0)) {
+        fmt::print(stderr, "edmd_bench: --box needs three positive edges LX,LY,LZ, not '{}'\n", argv[a]);
+        return 2;
+      }
+    } else if (arg("--start")) {
       const std::string o = argv[++a];
       if (o == "theory") g_start = Start::theory;
       else if (o == "hot") g_start = Start::hot;
@@ -530,12 +539,16 @@ int main(int argc, char** argv) {
     } else if (arg("--lookahead")) {
       g_tuning.lookahead = std::atoi(argv[++a]);
       g_tuned = true;
+    } else if (arg("--sort")) {
+      g_tuning.sort_every = std::atof(argv[++a]);
+      g_tuned = true;
     } else {
       fmt::print(stderr,
                  "usage: edmd_bench [--repeat R] [--cpp C] [--quick] [--case SUBSTRING] [--no-workload] [--scaling]\n"
                  "                  [--observers] [--obs-repeat R] [--obs-cpp C] [--obs-case SUBSTRING]\n"
                  "                  [--scaling-max N] [--scaling-cpp C] [--skin S] [--life L] [--frame F] [--cell W] [--lookahead 0|1|2]\n"
-                 "                  [--order prepared|random|morton] [--start theory|hot]\n");
+                 "                  [--sort C] [--box LX,LY,LZ] [--order prepared|random|morton]\n"
+                 "                  [--start theory|hot]\n");
       return 2;
     }
   }

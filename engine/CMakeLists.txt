@@ -21,6 +21,7 @@ set(EDMD_LIB_SOURCES
   src/event_calendar.cpp
   src/neighbour_list.cpp
   src/simulation.cpp
+  src/spatial_order.cpp
   src/statistics.cpp
   src/checkpoint.cpp
   src/prepare.cpp

@@ -118,6 +118,7 @@ std::string fingerprint(const Simulation& s) {
 struct Case {
   const char* name;
   double nu, e, shear, tc;
+  double sort_every = 0;  // > 0: the spatial re-ordering forced on (EngineTuning::sort_every)
 };
 
 class SimulationCheckpoint : public ::testing::TestWithParam<Case> {};
@@ -129,6 +130,7 @@ TEST_P(SimulationCheckpoint, LoadedCopyContinuesBitForBit) {
   auto p = compress_lubachevsky_stillinger(box, particle_count(box, c.nu), rng, 0.05, nullptr);
   impose_shear_flow(box, p, c.shear != 0.0 ? 1.0 : 1.0, rng);
   Simulation a(box, std::move(p), DynamicsParams{.restitution = c.e, .tc_time = c.tc});
+  if (c.sort_every > 0) a.set_tuning(EngineTuning{.sort_every = c.sort_every});
   a.set_sample_interval(0.037);
   const std::uint64_t n = a.size();
   a.run(StopCondition{.collisions = 30 * n});
@@ -155,11 +157,17 @@ TEST_P(SimulationCheckpoint, LoadedCopyContinuesBitForBit) {
   EXPECT_GT(a.counts().list_rebuilds, 0u);
   if (c.shear != 0.0) EXPECT_GT(a.counts().window_shifts, 0u);
   if (c.tc > 0.0) EXPECT_GT(a.counts().tc_elastic, 0u);
+  if (c.sort_every > 0) {
+    EXPECT_TRUE(a.reordered());
+    EXPECT_GT(a.reorderings(), 5u);
+    EXPECT_EQ(a.reorderings(), b->reorderings());
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, SimulationCheckpoint,
                          ::testing::Values(Case{"elastic", 0.30, 1.0, 0.0, 0.0}, Case{"sheared", 0.45, 0.9, 1.0, 0.0},
-                                           Case{"dense_tc", 0.55, 0.7, 1.0, 1e-3}),
+                                           Case{"dense_tc", 0.55, 0.7, 1.0, 1e-3},
+                                           Case{"reordered_sheared_tc", 0.45, 0.9, 1.0, 1e-3, 12.0}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(SimulationCheckpoint, RefusesAStateOfAnotherSize) {
@@ -175,6 +183,31 @@ TEST(SimulationCheckpoint, RefusesAStateOfAnotherSize) {
   const Box other{{14.0, 10.0, 14.0}, 1.0};
   // The particles fit any box, but the shell grid of another box does not.
   EXPECT_THROW((void)Simulation::load(other, ckpt::read_file(path.string()), "sim/"), IoError);
+}
+
+TEST(SimulationCheckpoint, RefusesAMemoryOrderThatIsNoPermutation) {
+  const Box box{{12.0, 10.0, 14.0}, 1.0};
+  Rng rng(4);
+  auto p = compress_lubachevsky_stillinger(box, particle_count(box, 0.3), rng, 0.05, nullptr);
+  Simulation a(box, std::move(p), DynamicsParams{.restitution = 0.9});
+  a.set_tuning(EngineTuning{.sort_every = 5.0});
+  ASSERT_TRUE(a.reordered());
+  const edmd::test::ScratchDir scratch("edmd_ckpt_test");
+  const auto path = scratch.path() / "order.ckpt";
+  std::vector<std::uint32_t> twice(a.size());
+  for (std::uint32_t k = 0; k < a.size(); ++k) twice[k] = k;
+  twice[5] = 6;  // 6 twice, 5 never
+  std::vector<std::uint32_t> beyond = twice;
+  beyond[5] = static_cast<std::uint32_t>(a.size());
+  std::vector<std::uint32_t> short_one(twice.begin(), twice.end() - 1);
+  short_one[5] = 5;
+  for (const auto* bad : {&twice, &beyond, &short_one}) {
+    ckpt::Writer w;
+    a.save(w, "sim/");
+    w.put("sim/order", *bad);  // a later entry of the same key replaces the first
+    ckpt::write_file(path.string(), w);
+    EXPECT_THROW((void)Simulation::load(box, ckpt::read_file(path.string()), "sim/"), IoError);
+  }
 }
 
 // Observers: an observer restored from a checkpoint taken mid-production ends with the same

@@ -72,6 +72,13 @@ TEST_P(ReferenceEngineTest, SameCollisionSequence) {
     EXPECT_GT(sim.counts().window_shifts, 0u);
   }
   if (k.tuning.list_lifetime > 0 && k.tuning.list_lifetime < 0.1) EXPECT_GT(sim.counts().list_expiries, 0u);
+  if (k.tuning.sort_every > 0) {
+    const double cpp = 2.0 * static_cast<double>(k.events) / static_cast<double>(n);  // collisions per particle
+    EXPECT_GE(sim.reorderings(), static_cast<std::uint64_t>(cpp / k.tuning.sort_every));
+    EXPECT_TRUE(sim.reordered());
+  } else {
+    EXPECT_EQ(sim.reorderings(), 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -102,7 +109,13 @@ INSTANTIATE_TEST_SUITE_P(
                       // The large-N lookahead prefetches forced on at small N (one and two
                       // events deep).
                       Case{"lookahead_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 1}},
-                      Case{"lookahead2_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 2}}),
+                      Case{"lookahead2_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.lookahead = 2}},
+                      // The large-N spatial re-ordering forced on: the engine's memory permuted
+                      // every one or two collisions per particle, events named by the caller's
+                      // indices.
+                      Case{"reordered_sheared", 0.45, 0.9, 1.0, 3, 0, 3000, EngineTuning{.sort_every = 1.5}},
+                      Case{"reordered_dilute_periodic", 0.10, 0.8, 0.0, 0, 128, 3000,
+                           EngineTuning{.lookahead = 2, .sort_every = 1.0}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

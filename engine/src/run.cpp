@@ -622,15 +622,18 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(par, "units", std::string("reduced: sigma = m = 1; time in 1/gammadot (sheared) or sigma sqrt(m/T0) (unsheared)"));
 
   const std::string pa = "/particles/all";
-  const auto& ps = sim->particles();
+  // In the caller's order (the preparation's), straight from the engine's records: no
+  // caller-ordered copy of them at large N, where the engine re-orders its memory.
+  const auto& ps = sim->records();
   std::vector<double> pos(3 * n), vel(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pos[3 * i] = ps[i].x;
-    pos[3 * i + 1] = ps[i].y;
-    pos[3 * i + 2] = ps[i].z;
-    vel[3 * i] = ps[i].vx;
-    vel[3 * i + 1] = ps[i].vy;
-    vel[3 * i + 2] = ps[i].vz;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::size_t i = sim->caller_index(k);
+    pos[3 * i] = ps[k].x;
+    pos[3 * i + 1] = ps[k].y;
+    pos[3 * i + 2] = ps[k].z;
+    vel[3 * i] = ps[k].vx;
+    vel[3 * i + 1] = ps[k].vy;
+    vel[3 * i + 2] = ps[k].vz;
   }
   w.write(pa + "/position/value", pos, {1, n, 3});
   w.write(pa + "/position/step", std::vector<std::int64_t>{static_cast<std::int64_t>(sim->counts().collisions)}, {1});

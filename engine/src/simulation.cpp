@@ -9,6 +9,7 @@
 #include "edmd/error.hpp"
 #include "edmd/memory_hint.hpp"
 #include "edmd/pair_kernel.hpp"
+#include "edmd/spatial_order.hpp"
 
 namespace edmd {
 namespace {
@@ -24,6 +25,15 @@ constexpr std::size_t kLookaheadMin = 16384;
 // accesses there). Measured (benchmarks/LOG.md): -6% per collision at N = 1e6, +4% at 97 556,
 // +10..+18% below 11 000, where the runner-up search costs more than the misses it hides.
 constexpr std::size_t kLookahead2Min = 262144;
+// Auto spatial re-ordering from this many particles (beyond the L3 cache as well: below, every
+// record is a cache hit in any order), every this many collisions per particle: a re-ordering
+// costs about as much as 0.7 collisions per particle at 1e6; the shear flow scatters the order
+// faster than diffusion does. Measured (benchmarks/LOG.md, session 21): 1e6 elastic from a
+// lattice -4% (-20% from a random order), 305 577 sheared from a compression -11..-17%, flat
+// between 12 and 50 collisions per particle there.
+constexpr std::size_t kSortMin = 262144;
+constexpr double kSortEvery = 50.0;
+constexpr double kSortEverySheared = 25.0;
 // Room left between the box half-edge and the reach of a list, so that the minimum image of a
 // listed pair is unique for the whole life of the list.
 constexpr double kImageRoom = 0.1;
@@ -62,7 +72,12 @@ Simulation::Simulation(const Box& box, std::vector<Particle> particles, const Dy
   tag_.assign(p_.size(), 0);
   if (params_.tc_time > 0.0) last_collision_.assign(p_.size(), -kNever);
   configure_lists();
+  if (sort_every_ > 0.0) {
+    permute(z_order(box_, p_));
+    ++sorts_;
+  }
   reinitialise();
+  schedule_sort();
 }
 
 void Simulation::set_params(const DynamicsParams& params) {
@@ -77,7 +92,69 @@ void Simulation::set_tuning(const EngineTuning& t) {
   synchronise();
   tuning_ = t;
   configure_lists();
+  if (sort_every_ > 0.0)
+    sort_particles();
+  else
+    restore_order();
+}
+
+void Simulation::permute(const std::vector<std::uint32_t>& from) {
+  const auto n = static_cast<std::uint32_t>(p_.size());
+  {
+    const std::vector<Particle> old(p_.begin(), p_.end());  // p_ keeps its (huge-page) storage
+    for (std::uint32_t k = 0; k < n; ++k) p_[k] = old[from[k]];
+  }
+  if (!last_collision_.empty()) {
+    const std::vector<double> old = last_collision_;
+    for (std::uint32_t k = 0; k < n; ++k) last_collision_[k] = old[from[k]];
+  }
+  std::vector<std::uint32_t> id(n);
+  bool identity = true;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    id[k] = id_.empty() ? from[k] : id_[from[k]];
+    identity = identity && id[k] == k;
+  }
+  if (identity)
+    std::vector<std::uint32_t>().swap(id_);  // its memory too
+  else
+    id_.swap(id);
+  ids_ = id_.empty() ? nullptr : id_.data();
+}
+
+void Simulation::sort_particles() {
+  synchronise();
+  permute(z_order(box_, p_));
+  ++sorts_;
   reinitialise();
+  schedule_sort();
+}
+
+void Simulation::restore_order() {
+  synchronise();
+  if (!id_.empty()) {
+    std::vector<std::uint32_t> from(p_.size());
+    for (std::uint32_t k = 0; k < p_.size(); ++k) from[id_[k]] = k;
+    permute(from);
+  }
+  reinitialise();
+  schedule_sort();
+}
+
+void Simulation::schedule_sort() noexcept {
+  const double collisions = std::ceil(0.5 * sort_every_ * static_cast<double>(p_.size()));
+  next_sort_ = sort_every_ > 0.0 ? counts_.collisions + static_cast<std::uint64_t>(collisions) : UINT64_MAX;
+}
+
+const std::vector<Particle>& Simulation::particles() const {
+  if (id_.empty()) return p_;
+  view_.resize(p_.size());
+  for (std::uint32_t k = 0; k < p_.size(); ++k) view_[id_[k]] = p_[k];
+  return view_;
+}
+
+std::vector<Particle>& Simulation::mutable_particles() {
+  if (!id_.empty()) restore_order();
+  return p_;
 }
 
 void Simulation::configure_lists() {
@@ -123,6 +200,9 @@ void Simulation::configure_lists() {
   cell = std::max(cell, 0.25);
   lookahead_ = tuning_.lookahead >= 0 ? std::min(tuning_.lookahead, 2)
                                       : (p_.size() >= kLookahead2Min ? 2 : (p_.size() >= kLookaheadMin ? 1 : 0));
+  const double sort_auto = rate > 0.0 ? kSortEverySheared : kSortEvery;
+  sort_every_ = tuning_.sort_every > 0.0 ? tuning_.sort_every
+                                         : (tuning_.sort_every == 0.0 && p_.size() >= kSortMin ? sort_auto : 0.0);
   refresh_expiry_table();
   const double zcell = cell;
   grid_.reset(box_, {cell, cell, zcell}, p_.size());
@@ -137,7 +217,8 @@ Simulation::MemoryBreakdown Simulation::memory_breakdown() const noexcept {
           nl_.memory_bytes(),
           grid_.memory_bytes(),
           calendar_.memory_bytes(),
-          last_collision_.capacity() * sizeof(double) + scratch_.capacity() * sizeof(std::uint32_t)};
+          last_collision_.capacity() * sizeof(double) + scratch_.capacity() * sizeof(std::uint32_t) +
+              id_.capacity() * sizeof(std::uint32_t) + view_.capacity() * sizeof(Particle)};
 }
 
 std::size_t Simulation::memory_bytes() const noexcept {
@@ -153,7 +234,7 @@ const CellList& Simulation::cells() const {
   for (std::uint32_t i = 0; i < p_.size(); ++i) {
     double x = p_[i].x, y = p_[i].y, z = p_[i].z, vx = p_[i].vx;
     wrap_into_box(box_, d, x, y, z, vx);
-    cells_.insert(cells_.cell_of(x, y, z), i);
+    cells_.insert(cells_.cell_of(x, y, z), caller_index(i));
   }
   return cells_;
 }
@@ -545,6 +626,9 @@ StopReason Simulation::run(const StopCondition& stop) {
   const auto nsys = static_cast<std::uint32_t>(p_.size());
   StopReason reason = StopReason::time;
   std::uint32_t started = nsys;  // the slot whose first links the lookahead started last round
+  // The collision count at which the loop must stop or re-order the particles (the one test of
+  // both on the per-collision path).
+  std::uint64_t alarm = std::min(stop_collisions_, next_sort_);
   for (;;) {
     const std::uint32_t i = calendar_.top();
     now_ = calendar_.top_time();
@@ -580,9 +664,15 @@ StopReason Simulation::run(const StopCondition& stop) {
     }
     if (pred_[i].partner != i) {
       process_pair(i);
-      if (counts_.collisions >= stop_collisions_) {
-        synchronise();
-        return StopReason::collisions;
+      if (counts_.collisions >= alarm) {
+        if (counts_.collisions >= stop_collisions_) {
+          synchronise();
+          return StopReason::collisions;
+        }
+        sort_particles();
+        alarm = std::min(stop_collisions_, next_sort_);
+        started = nsys;
+        continue;  // the lookahead's slots name records that have moved
       }
     } else {
       rebuild_list(i);
@@ -662,11 +752,11 @@ void Simulation::process_pair(std::uint32_t i) {
   // the other; start them all before the collision arithmetic (with the lookahead, j's block
   // was started above).
   if (lookahead_ == 0) nl_.prefetch_block(j);
-  for (const Observer* o : prefetch_obs_) o->prefetch(i, j);
+  for (const Observer* o : prefetch_obs_) o->prefetch(caller_index(i), caller_index(j));
   advance(b);
   Collision c;
-  c.i = i;
-  c.j = j;
+  c.i = caller_index(i);
+  c.j = caller_index(j);
   c.t = time();
   // The minimum image exactly as in the prediction.
   double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z, dvx = a.vx - b.vx;
@@ -788,6 +878,7 @@ void Simulation::save(ckpt::Writer& w, const std::string& prefix) const {
   w.put(prefix + "predictions", pred_);
   w.put(prefix + "centres", centre_);
   w.put(prefix + "last_collision", last_collision_);
+  w.put(prefix + "order", id_);
   nl_.save(w, prefix + "lists/");
   grid_.save(w, prefix + "grid/");
   calendar_.save(w, prefix + "calendar/");
@@ -798,7 +889,9 @@ void Simulation::save(ckpt::Writer& w, const std::string& prefix) const {
                           frame_shift_, t_origin_,   now_,      le_.base(), t_frame_,        t_sample_,
                           t_stop_,      sample_interval_, progress_time_};
   w.put(prefix + "clocks", times, std::size(times));
-  const std::uint64_t ints[] = {frame_index_, frame_lives_, stop_collisions_, progress_events_, last_candidates_};
+  const std::uint64_t ints[] = {frame_index_,     frame_lives_,      stop_collisions_,
+                                progress_events_, last_candidates_, next_sort_,
+                                sorts_};
   w.put(prefix + "integers", ints, std::size(ints));
 }
 
@@ -843,13 +936,29 @@ std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader&
   s.t_stop_ = times[12];
   s.sample_interval_ = times[13];
   s.progress_time_ = times[14];
-  const auto ints = fit(r.get<std::uint64_t>(prefix + "integers"), 5, "counters");
+  const auto ints = fit(r.get<std::uint64_t>(prefix + "integers"), 7, "counters");
   s.frame_index_ = static_cast<std::uint32_t>(ints[0]);
   s.frame_lives_ = static_cast<std::uint32_t>(ints[1]);
   s.refresh_expiry_table();
   s.stop_collisions_ = ints[2];
   s.progress_events_ = ints[3];
   s.last_candidates_ = static_cast<std::uint32_t>(ints[4]);
+  s.next_sort_ = ints[5];
+  s.sorts_ = ints[6];
+  s.id_ = r.get<std::uint32_t>(prefix + "order");
+  if (!s.id_.empty()) {
+    // A permutation of the caller's indices, or the records would alias one another.
+    std::vector<bool> seen(n, false);
+    bool ok = s.id_.size() == n;
+    for (std::size_t k = 0; ok && k < n; ++k) {
+      ok = s.id_[k] < n && !seen[s.id_[k]];
+      if (ok) seen[s.id_[k]] = true;
+    }
+    if (!ok)
+      throw IoError(fmt::format("{}: checkpoint memory order is not a permutation of {} particles", r.source(), n));
+  }
+  s.ids_ = s.id_.empty() ? nullptr : s.id_.data();
+  s.view_.clear();
   return sim;
 }
 

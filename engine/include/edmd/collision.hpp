@@ -46,7 +46,7 @@ inline double pair_time_unit(double dx, double dy, double dz, double dvx, double
 
 // Result of one binary collision, the input of every collision observer.
 struct Collision {
-  std::uint32_t i = 0, j = 0;
+  std::uint32_t i = 0, j = 0;  // the caller's indices (as in Simulation::particles())
   double t = 0;              // absolute time
   double n[3] = {0, 0, 0};   // unit vector (r_i - r_j)/|r_i - r_j|, minimum image
   double r = 0;              // |r_i - r_j| at contact (sigma up to round-off)

@@ -86,6 +86,12 @@ struct EngineTuning {
                              // 1 the next event, 2 the next two (the second one's first links); -1 auto (1
                              // from 16384 particles, below which the hot state is cached; 2 from 262144,
                              // beyond the L3 cache)
+  double sort_every = 0;     // re-order the particles in memory along a Z-order curve (spatial_order.hpp) at
+                             // the start and every this many collisions per particle; 0 auto (from 262144
+                             // particles, beyond the L3 cache, every 50, or 25 under shear; never below,
+                             // where the state is cached), < 0 never. Indices seen from outside stay the
+                             // caller's; each re-ordering rebuilds the lists (trajectories then differ by
+                             // round-off from a run without it, as after set_tuning).
 };
 
 struct StopCondition {
@@ -107,6 +113,12 @@ class Simulation {
   // delta0 is the Lees–Edwards offset at t0.
   Simulation(const Box& box, std::vector<Particle> particles, const DynamicsParams& params,
              double t0 = 0.0, double delta0 = 0.0);
+  // Not copied or moved: observers and the memory-order table hold pointers into it.
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+  Simulation(Simulation&&) = delete;
+  Simulation& operator=(Simulation&&) = delete;
+  ~Simulation() = default;
 
   // Observers are not owned; they must outlive the run() calls that use them.
   void add_collision_observer(Observer* o) {
@@ -141,7 +153,9 @@ class Simulation {
   static std::unique_ptr<Simulation> load(const Box& box, const ckpt::Reader& r, const std::string& prefix);
   // Call after changing particles or parameters from outside: rebuilds lists and predictions.
   void reinitialise();
-  std::vector<Particle>& mutable_particles() { return p_; }
+  // The records in the caller's order, for changing them (then call reinitialise()); undoes a
+  // spatial re-ordering first (a rebuild).
+  std::vector<Particle>& mutable_particles();
   void set_params(const DynamicsParams& params);
 
   double time() const noexcept { return t_origin_ + now_; }
@@ -151,8 +165,16 @@ class Simulation {
   const DynamicsParams& params() const noexcept { return params_; }
   // Positions and velocities at time() after synchronise() (and in on_sample), in the box;
   // indices are the caller's (never reordered). Between events the records are stale (each
-  // particle's own time t) and may lie slightly outside the box.
-  const std::vector<Particle>& particles() const noexcept { return p_; }
+  // particle's own time t) and may lie slightly outside the box. Once the engine has re-ordered
+  // its memory (EngineTuning::sort_every) this is a copy made on each call: what does not need
+  // the particles' identities (sums, pair statistics) reads records() instead.
+  const std::vector<Particle>& particles() const;
+  // The same records in the engine's memory order: record k is particle caller_index(k).
+  const std::vector<Particle>& records() const noexcept { return p_; }
+  std::uint32_t caller_index(std::uint32_t k) const noexcept { return ids_ != nullptr ? ids_[k] : k; }
+  // True while the memory order differs from the caller's; re-orderings so far.
+  bool reordered() const noexcept { return !id_.empty(); }
+  std::uint64_t reorderings() const noexcept { return sorts_; }
   // A cell list of the current positions (with the Lees–Edwards window at the current offset),
   // built on each call: call synchronise() first. The engine itself uses neighbour lists.
   const CellList& cells() const;
@@ -235,6 +257,13 @@ class Simulation {
   void prefetch_neighbours(std::uint32_t e) const noexcept;
   void check_progress();
   void configure_lists();
+  // Re-order the records along the Z-order curve (all advanced, in the box), then rebuild.
+  void sort_particles();
+  // Particles back into the caller's order (all advanced, in the box), then rebuild.
+  void restore_order();
+  // p_ (and last_collision_, id_) permuted so that new record k is old record from[k].
+  void permute(const std::vector<std::uint32_t>& from);
+  void schedule_sort() noexcept;
 
   Box box_;
   double inv_l_[3] = {1, 1, 1};
@@ -259,6 +288,14 @@ class Simulation {
   int lookahead_ = 0;  // depth: 0, 1, 2
   std::vector<Observer*> collision_obs_, sample_obs_;
   std::vector<const Observer*> prefetch_obs_;  // the collision observers that want prefetch()
+  // Spatial re-ordering: the caller's index of each record (empty: the caller's order), the
+  // caller-ordered copy particles() hands out, and the collision count of the next re-ordering.
+  std::vector<std::uint32_t> id_;
+  const std::uint32_t* ids_ = nullptr;  // id_.data(), or nullptr while id_ is empty: one load per collision
+  mutable std::vector<Particle> view_;
+  double sort_every_ = 0.0;  // collisions per particle; 0 never
+  std::uint64_t next_sort_ = UINT64_MAX;
+  std::uint64_t sorts_ = 0;
 
   // Neighbour-list geometry (configure_lists()).
   double skin_ = 0.2, range_ = 1.4, range2_ = 1.96, lifetime_ = kNever, frame_period_ = kNever;

@@ -42,7 +42,7 @@ CorrObserver::CorrObserver(const ObserverContext& ctx, const CorrParams& p) : ob
 void CorrObserver::on_sample(const Simulation& sim) {
   const double need = p_.snapshot_collisions_per_particle * 0.5 * static_cast<double>(ctx_.n);
   if (!clock_.any || static_cast<double>(clock_.since) >= need) {
-    add_snapshot(sim.delta(), sim.particles());
+    add_snapshot(sim.delta(), sim.records());  // pair statistics: any order
     clock_.since = 0;
     clock_.any = true;
   }

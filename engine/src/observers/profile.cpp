@@ -21,7 +21,7 @@ ProfileObserver::ProfileObserver(const ObserverContext& ctx, const ProfileParams
 void ProfileObserver::on_sample(const Simulation& sim) {
   const double need = p_.snapshot_collisions_per_particle * 0.5 * static_cast<double>(ctx_.n);
   if (!clock_.any || static_cast<double>(clock_.since) >= need) {
-    add_snapshot(sim.particles());
+    add_snapshot(sim.records());  // slab sums: any order
     clock_.since = 0;
     clock_.any = true;
   }

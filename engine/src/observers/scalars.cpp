@@ -28,7 +28,7 @@ void ScalarsObserver::on_collision(const Collision& c) {
 
 void ScalarsObserver::on_sample(const Simulation& sim) {
   double k[6] = {0, 0, 0, 0, 0, 0};
-  for (const Particle& a : sim.particles()) {
+  for (const Particle& a : sim.records()) {  // sums: any order
     const double cx = peculiar_vx(box_, a), cy = a.vy, cz = a.vz;
     k[0] += cx * cx;
     k[1] += cy * cy;
