@@ -737,6 +737,12 @@ void Simulation::process_pair(std::uint32_t i) {
     // head: start i's neighbours and j's block now rather than after the collision arithmetic.
     prefetch_neighbours(i);
     nl_.prefetch_block(j);
+    // The caller's indices for the collision record (a 4 MB table at 1e6): read after the
+    // predictions.
+    if (ids_ != nullptr) {
+      __builtin_prefetch(&ids_[i]);
+      __builtin_prefetch(&ids_[j]);
+    }
   }
   calendar_.prefetch(i);
   calendar_.prefetch(j);
@@ -755,8 +761,6 @@ void Simulation::process_pair(std::uint32_t i) {
   for (const Observer* o : prefetch_obs_) o->prefetch(caller_index(i), caller_index(j));
   advance(b);
   Collision c;
-  c.i = caller_index(i);
-  c.j = caller_index(j);
   c.t = time();
   // The minimum image exactly as in the prediction.
   double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z, dvx = a.vx - b.vx;
@@ -805,6 +809,8 @@ void Simulation::process_pair(std::uint32_t i) {
   // After the predictions, not before: an observer's first touch of its own per-pair memory is a
   // cache miss at large tables, and the predictions give the prefetch above time to land. The
   // observers see only `c` (a copy), so the order changes nothing they compute.
+  c.i = caller_index(i);
+  c.j = caller_index(j);
   for (Observer* o : collision_obs_) o->on_collision(c);
 }
 
