@@ -113,7 +113,7 @@ class Simulation {
   // delta0 is the Lees–Edwards offset at t0.
   Simulation(const Box& box, std::vector<Particle> particles, const DynamicsParams& params,
              double t0 = 0.0, double delta0 = 0.0);
-  // Not copied or moved: observers and the memory-order table hold pointers into it.
+  // Not copied or moved: ids_ points into its own id_.
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
   Simulation(Simulation&&) = delete;
