@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -114,6 +115,59 @@ TEST(Reordering, OutsideViewsKeepTheCallersIndices) {
     ASSERT_EQ(m[i].vy, kept[i].vy);
   }
 }
+
+// A re-ordering relabels the state and nothing else: the same collisions (named by the caller's
+// indices) at bit-identical times with bit-identical momentum transfers, and the same final
+// state, as a run that never re-orders. Unsheared: no two events of different pairs fall at
+// exactly the same time, so even the calendar's order of ties cannot differ.
+struct Trace : Observer {
+  std::vector<std::array<double, 6>> ev;
+  void on_collision(const Collision& c) override {
+    const auto lo = static_cast<double>(std::min(c.i, c.j)), hi = static_cast<double>(std::max(c.i, c.j));
+    const double s = c.i < c.j ? 1.0 : -1.0;  // dp is i's: the same pair from the other side flips it
+    ev.push_back({lo, hi, c.t, s * c.dp[0], s * c.dp[1], s * c.dp[2]});
+  }
+};
+
+void expect_same_run_reordered(const Box& box, double nu, double e, double every) {
+  Rng rng(21);
+  auto p = compress_lubachevsky_stillinger(box, particle_count(box, nu), rng, 0.05, nullptr);
+  impose_shear_flow(box, p, 1.0, rng);
+  std::shuffle(p.begin(), p.end(), rng.engine());
+  Simulation plain(box, p, DynamicsParams{.restitution = e});
+  Simulation sorted(box, p, DynamicsParams{.restitution = e});
+  plain.set_tuning(EngineTuning{.sort_every = -1});
+  sorted.set_tuning(EngineTuning{.sort_every = every});
+  // set_tuning re-sorted `sorted` before its rebuild; from here on both must agree bit for bit.
+  Trace a, b;
+  plain.add_collision_observer(&a);
+  sorted.add_collision_observer(&b);
+  const std::uint64_t n = plain.size();
+  plain.run(StopCondition{.collisions = 40 * n});
+  sorted.run(StopCondition{.collisions = 40 * n});
+  EXPECT_GE(sorted.reorderings(), static_cast<std::uint64_t>(80.0 / every));
+  ASSERT_EQ(a.ev.size(), b.ev.size());
+  for (std::size_t k = 0; k < a.ev.size(); ++k) ASSERT_EQ(a.ev[k], b.ev[k]) << "collision " << k;
+  const auto& pa = plain.particles();
+  const auto& pb = sorted.particles();
+  for (std::uint32_t i = 0; i < plain.size(); ++i) {
+    ASSERT_EQ(pa[i].x, pb[i].x) << i;
+    ASSERT_EQ(pa[i].vz, pb[i].vz) << i;
+    ASSERT_EQ(pa[i].ncoll, pb[i].ncoll) << i;
+  }
+  EXPECT_EQ(plain.counts().list_rebuilds, sorted.counts().list_rebuilds);
+  EXPECT_EQ(plain.counts().stale, sorted.counts().stale);
+  if (box.shear_rate != 0.0) {
+    // Lists that expire together at frame boundaries (events at exactly the same time) and
+    // re-basings of the sheared frame happened in between.
+    EXPECT_GT(sorted.counts().list_expiries, 0u);
+    EXPECT_GT(sorted.counts().window_shifts, 0u);
+    EXPECT_GT(sorted.counts().boundary_crossings, 0u);
+  }
+}
+
+TEST(Reordering, ChangesNoEventUnsheared) { expect_same_run_reordered(Box{{12.0, 10.0, 14.0}, 0.0}, 0.40, 0.9, 2.0); }
+TEST(Reordering, ChangesNoEventSheared) { expect_same_run_reordered(Box{{12.0, 10.0, 14.0}, 1.0}, 0.40, 0.9, 2.0); }
 
 }  // namespace
 }  // namespace edmd

@@ -31,6 +31,12 @@ void EventCalendar::rebuild() noexcept {
   }
 }
 
+void EventCalendar::permute_slots(const std::vector<std::uint32_t>& from) {
+  const std::vector<double> old(time_.begin() + n_, time_.begin() + n_ + static_cast<std::ptrdiff_t>(from.size()));
+  for (std::size_t k = 0; k < from.size(); ++k) time_[n_ + k] = old[from[k]];
+  rebuild();
+}
+
 void EventCalendar::save(ckpt::Writer& w, const std::string& prefix) const {
   w.put(prefix + "time", std::vector<double>(time_.begin() + n_, time_.end()));
   w.put(prefix + "winner", win_);

@@ -139,6 +139,16 @@ void NeighbourTable::repool(std::size_t capacity) {
   pool_.swap(grown);
 }
 
+void NeighbourTable::relabel(const std::vector<std::uint32_t>& from, const std::vector<std::uint32_t>& inv) {
+  std::vector<std::uint32_t> head(head_.size());
+  for (std::size_t k = 0; k < head_.size(); ++k) head[k] = head_[from[k]];
+  for (std::size_t k = 0; k < head_.size(); ++k) head_[k] = head[k];  // head_ keeps its (huge-page) storage
+  for (const std::uint32_t at : head_) {
+    std::uint32_t* b = &pool_[at];
+    for (std::uint32_t q = 1, n = b[0] & 0xFFFFu; q <= n; ++q) b[q] = inv[b[q]];
+  }
+}
+
 std::uint32_t NeighbourTable::max_capacity() const noexcept {
   std::uint32_t m = 0;
   for (std::uint32_t h : head_) m = std::max(m, pool_[h] >> 16);
@@ -179,6 +189,19 @@ void CentreGrid::clear() noexcept {
   b_.resize(static_cast<std::size_t>(ncells_) * words_);
   for (std::size_t c = 0; c < ncells_; ++c) b_[c * words_] = b_[c * words_ + 1] = 0;
   free_.clear();
+}
+
+void CentreGrid::relabel(const std::vector<std::uint32_t>& inv) noexcept {
+  for (std::uint32_t c = 0; c < ncells_; ++c) {
+    std::size_t blk = c;
+    for (std::uint32_t left = b_[blk * words_];;) {
+      const std::uint32_t k = left < per_ ? left : per_;
+      for (std::uint32_t q = 0; q < k; ++q) b_[blk * words_ + 2 + q] = inv[b_[blk * words_ + 2 + q]];
+      if (left <= per_) break;
+      left -= per_;
+      blk = b_[blk * words_ + 1];
+    }
+  }
 }
 
 void CentreGrid::insert(std::uint32_t c, std::uint32_t i) {

@@ -27,9 +27,9 @@ constexpr std::size_t kLookaheadMin = 16384;
 constexpr std::size_t kLookahead2Min = 262144;
 // Auto spatial re-ordering from this many particles (beyond the L3 cache as well: below, every
 // record is a cache hit in any order), every this many collisions per particle: a re-ordering
-// costs about as much as 0.7 collisions per particle at 1e6; the shear flow scatters the order
+// costs about as much as 0.45 collisions per particle at 1e6; the shear flow scatters the order
 // faster than diffusion does. Measured (benchmarks/LOG.md, session 21): 1e6 elastic from a
-// lattice -4% (-20% from a random order), 305 577 sheared from a compression -11..-17%, flat
+// lattice -3% (-20% from a random order), 305 577 sheared from a compression -19..-28%, flat
 // between 12 and 50 collisions per particle there.
 constexpr std::size_t kSortMin = 262144;
 constexpr double kSortEvery = 50.0;
@@ -92,10 +92,14 @@ void Simulation::set_tuning(const EngineTuning& t) {
   synchronise();
   tuning_ = t;
   configure_lists();
-  if (sort_every_ > 0.0)
-    sort_particles();
-  else
+  if (sort_every_ > 0.0) {
+    permute(z_order(box_, p_));
+    ++sorts_;
+    reinitialise();
+    schedule_sort();
+  } else {
     restore_order();
+  }
 }
 
 void Simulation::permute(const std::vector<std::uint32_t>& from) {
@@ -108,6 +112,11 @@ void Simulation::permute(const std::vector<std::uint32_t>& from) {
     const std::vector<double> old = last_collision_;
     for (std::uint32_t k = 0; k < n; ++k) last_collision_[k] = old[from[k]];
   }
+  permute_ids(from);
+}
+
+void Simulation::permute_ids(const std::vector<std::uint32_t>& from) {
+  const auto n = static_cast<std::uint32_t>(p_.size());
   std::vector<std::uint32_t> id(n);
   bool identity = true;
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -121,11 +130,34 @@ void Simulation::permute(const std::vector<std::uint32_t>& from) {
   ids_ = id_.empty() ? nullptr : id_.data();
 }
 
+void Simulation::relabel(const std::vector<std::uint32_t>& from) {
+  const auto n = static_cast<std::uint32_t>(p_.size());
+  std::vector<std::uint32_t> inv(n);
+  for (std::uint32_t k = 0; k < n; ++k) inv[from[k]] = k;
+  {
+    const std::vector<Prediction> old(pred_.begin(), pred_.end());
+    for (std::uint32_t k = 0; k < n; ++k) pred_[k] = Prediction{inv[old[from[k]].partner], old[from[k]].partner_ncoll};
+  }
+  {
+    const std::vector<Centre> old(centre_.begin(), centre_.end());
+    for (std::uint32_t k = 0; k < n; ++k) centre_[k] = old[from[k]];
+  }
+  {
+    const std::vector<std::uint8_t> old = tag_;
+    for (std::uint32_t k = 0; k < n; ++k) tag_[k] = old[from[k]];
+  }
+  nl_.relabel(from, inv);
+  grid_.relabel(inv);
+  calendar_.permute_slots(from);
+  permute(from);  // the records, collision times and caller indices
+}
+
 void Simulation::sort_particles() {
-  synchronise();
-  permute(z_order(box_, p_));
+  // A relabelling of the state as it stands (nothing advanced, nothing rebuilt): the events
+  // and every number they produce are those of the run without it, up to the order in which
+  // the calendar resolves events at exactly the same time.
+  relabel(z_order(box_, p_));
   ++sorts_;
-  reinitialise();
   schedule_sort();
 }
 

@@ -133,6 +133,8 @@ class EventCalendar {
   void load(const ckpt::Reader& r, const std::string& prefix, std::uint32_t nslots);
   // Recompute the whole tree from the slot times, O(n).
   void rebuild() noexcept;
+  // Slot k takes the time of slot from[k] for k < from.size() (the others keep theirs); rebuilds.
+  void permute_slots(const std::vector<std::uint32_t>& from);
   std::size_t memory_bytes() const noexcept {
     return time_.capacity() * sizeof(double) + win_.capacity() * sizeof(std::uint32_t);
   }

@@ -178,6 +178,9 @@ class NeighbourTable {
   void compact();
   std::uint32_t max_capacity() const noexcept;
   std::size_t size() const noexcept { return head_.size(); }
+  // New particle k is old particle from[k] (inv its inverse): lists change owners and entries are
+  // renamed, in place and in their order (the blocks stay where they are).
+  void relabel(const std::vector<std::uint32_t>& from, const std::vector<std::uint32_t>& inv);
   // Checkpoints: the exact layout (blocks, free lists), so that later allocations land where
   // they would have.
   void save(ckpt::Writer& w, const std::string& prefix) const;
@@ -243,6 +246,8 @@ class CentreGrid {
   std::uint32_t cell_of(double x, double y, double z) const noexcept;
 
   void clear() noexcept;
+  // Member i becomes inv[i] in every cell, in place and in order.
+  void relabel(const std::vector<std::uint32_t>& inv) noexcept;
   void insert(std::uint32_t c, std::uint32_t i);
   void remove(std::uint32_t c, std::uint32_t i) noexcept;
   std::uint32_t count(std::uint32_t c) const noexcept { return b_[static_cast<std::size_t>(c) * words_]; }

@@ -90,8 +90,8 @@ struct EngineTuning {
                              // the start and every this many collisions per particle; 0 auto (from 262144
                              // particles, beyond the L3 cache, every 50, or 25 under shear; never below,
                              // where the state is cached), < 0 never. Indices seen from outside stay the
-                             // caller's; each re-ordering rebuilds the lists (trajectories then differ by
-                             // round-off from a run without it, as after set_tuning).
+                             // caller's; a re-ordering relabels the state in place, so the events are those
+                             // of a run without it (up to the order of events at exactly the same time).
 };
 
 struct StopCondition {
@@ -257,12 +257,17 @@ class Simulation {
   void prefetch_neighbours(std::uint32_t e) const noexcept;
   void check_progress();
   void configure_lists();
-  // Re-order the records along the Z-order curve (all advanced, in the box), then rebuild.
+  // Re-order the whole state along the Z-order curve, in place (relabel()).
   void sort_particles();
   // Particles back into the caller's order (all advanced, in the box), then rebuild.
   void restore_order();
-  // p_ (and last_collision_, id_) permuted so that new record k is old record from[k].
+  // p_ (and last_collision_, id_) permuted so that new record k is old record from[k]; the
+  // lists, grid, predictions and calendar are left to a rebuild.
   void permute(const std::vector<std::uint32_t>& from);
+  void permute_ids(const std::vector<std::uint32_t>& from);
+  // The whole engine state permuted (records, predictions and their partners, centres, tags,
+  // lists and their entries, grid members, calendar slots): a relabelling, no rebuild.
+  void relabel(const std::vector<std::uint32_t>& from);
   void schedule_sort() noexcept;
 
   Box box_;
