@@ -71,6 +71,7 @@ TEST(EventCalendar, RunnerUpOverAllLevelsIsTheSecondEvent) {
           const auto g = cal.runner_ups(levels, down);
           ASSERT_LT(g.second, n);
           ASSERT_LT(g.third, n);
+          EXPECT_EQ(g.second, cal.runner_up(levels));  // the second guess does not depend on `down`
           EXPECT_GE(t[g.third], t[order[0]]);
         }
       for (int levels = 0; levels < 4; ++levels) {
@@ -81,6 +82,30 @@ TEST(EventCalendar, RunnerUpOverAllLevelsIsTheSecondEvent) {
       }
     }
   }
+}
+
+TEST(EventCalendar, PermutedSlotsCarryTheirTimesAndTheTopFollows) {
+  const std::uint32_t n = 101;  // 100 particle slots and a system slot
+  EventCalendar cal(n);
+  Rng rng(9);
+  std::vector<double> t(n);
+  for (std::uint32_t s = 0; s < n; ++s) cal.update(s, t[s] = rng.uniform());
+  std::vector<std::uint32_t> from(n - 1);
+  for (std::uint32_t k = 0; k < n - 1; ++k) from[k] = (37 * k + 11) % (n - 1);  // new slot k is old from[k]
+  cal.permute_slots(from);
+  for (std::uint32_t k = 0; k < n - 1; ++k) ASSERT_EQ(cal.time(k), t[from[k]]) << k;
+  EXPECT_EQ(cal.time(n - 1), t[n - 1]);  // beyond from: untouched
+  std::uint32_t best = 0;
+  for (std::uint32_t k = 1; k < n; ++k)
+    if (cal.time(k) < cal.time(best)) best = k;
+  EXPECT_EQ(cal.top(), best);
+  EXPECT_EQ(cal.top_time(), cal.time(best));
+  // Later updates see the permuted tree.
+  cal.update(best, 2.0);
+  std::uint32_t next = best == 0 ? 1 : 0;
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (k != best && cal.time(k) < cal.time(next)) next = k;
+  EXPECT_EQ(cal.top(), next);
 }
 
 TEST(EventCalendar, RebuildAgreesWithIncrementalUpdates) {

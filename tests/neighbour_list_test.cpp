@@ -178,6 +178,25 @@ TEST(NeighbourTable, RemoveOfAnAbsentNeighbourIsANoOp) {
   EXPECT_EQ(list_of(t, 0), (std::vector<std::uint32_t>{3, 2}));
 }
 
+TEST(NeighbourTable, RelabelMovesListsToTheirNewOwnersAndRenamesEntriesInOrder) {
+  // Lists of different lengths (some moved to larger blocks by pushes) under a permutation.
+  NeighbourTable t;
+  t.reset(6);
+  const std::vector<std::vector<std::uint32_t>> lists = {
+      {1, 2}, {0, 5, 4, 3}, {0}, {1, 4, 5, 0, 2, 1, 4, 5, 0, 2, 1, 4, 5, 0, 2, 3}, {}, {3, 1}};
+  for (std::uint32_t i = 0; i < lists.size(); ++i)
+    for (std::uint32_t j : lists[i]) t.push(i, j);
+  const std::vector<std::uint32_t> from = {3, 0, 5, 1, 2, 4};  // new k is old from[k]
+  std::vector<std::uint32_t> inv(from.size());
+  for (std::uint32_t k = 0; k < from.size(); ++k) inv[from[k]] = k;
+  t.relabel(from, inv);
+  for (std::uint32_t k = 0; k < from.size(); ++k) {
+    std::vector<std::uint32_t> want;
+    for (std::uint32_t j : lists[from[k]]) want.push_back(inv[j]);
+    EXPECT_EQ(list_of(t, k), want) << "new particle " << k;
+  }
+}
+
 TEST(NeighbourTable, AListBeyondTheHeadersCapacityIsAnError) {
   // Count and capacity share a 32-bit header whose all-ones value marks free blocks in
   // compact(): capacity 65533 is the largest a block gets, a list that needs more is refused.
@@ -302,6 +321,33 @@ TEST(ShellExit, OnOrOutsideTheShellIsNowAndAtRestIsNever) {
   EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.3), now + 0.15);
   EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.1, 0.0, 0.0, -0.5, 0.0, 0.0, 0.3), now + 0.8);
   EXPECT_DOUBLE_EQ(shell_exit_time(now, 0.1, 0.0, 0.0, 0.5, 0.0, 0.0, 0.3), now + 0.4);
+}
+
+TEST(CentreGrid, RelabelRenamesEveryMemberInPlaceAndInOrder) {
+  // Cells of 2-id blocks: one member, one full block, and chains of two and four blocks.
+  const Box box{{12.0, 9.0, 15.0}, 0.0};
+  CentreGrid g;
+  g.reset(box, {1.2, 1.2, 1.2}, 16);  // mean occupancy < 1.8: 2 ids per block
+  ASSERT_EQ(g.per_block(), 2u);
+  const std::uint32_t n = 16;
+  const std::vector<std::uint32_t> cell_of = {0, 5, 5, 7, 7, 7, 7, 9, 9, 9, 9, 9, 9, 9, 9, 3};
+  for (std::uint32_t i = 0; i < n; ++i) g.insert(cell_of[i], i);
+  std::vector<std::uint32_t> inv(n);
+  for (std::uint32_t i = 0; i < n; ++i) inv[i] = (7 * i + 3) % n;  // a permutation of 0 .. 15
+  auto members = [&g](std::uint32_t c) {
+    std::vector<std::uint32_t> m;
+    g.for_each_member(c, [&m](std::uint32_t j) { m.push_back(j); });
+    return m;
+  };
+  std::vector<std::vector<std::uint32_t>> before(g.ncells());
+  for (std::uint32_t c = 0; c < g.ncells(); ++c) before[c] = members(c);
+  g.relabel(inv);
+  for (std::uint32_t c = 0; c < g.ncells(); ++c) {
+    std::vector<std::uint32_t> want;
+    for (std::uint32_t j : before[c]) want.push_back(inv[j]);
+    ASSERT_EQ(members(c), want) << "cell " << c;
+  }
+  EXPECT_EQ(members(9).size(), 8u);
 }
 
 TEST(CentreGrid, QueryIsASupersetPeriodic) { check_grid_superset(Box{{12.0, 9.0, 15.0}, 0.0}, 1.5, 1.5, 400, 2); }

@@ -38,6 +38,19 @@ constexpr double kSortEverySheared = 25.0;
 // listed pair is unique for the whole life of the list.
 constexpr double kImageRoom = 0.1;
 
+// v[k] = (old v)[from[k]], in v's own storage (huge pages at large N).
+template <class V>
+void gather(V& v, const std::vector<std::uint32_t>& from) {
+  const std::vector<typename V::value_type> old(v.begin(), v.end());
+  for (std::size_t k = 0; k < from.size(); ++k) v[k] = old[from[k]];
+}
+
+std::vector<std::uint32_t> inverse(const std::vector<std::uint32_t>& perm) {
+  std::vector<std::uint32_t> inv(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) inv[perm[k]] = static_cast<std::uint32_t>(k);
+  return inv;
+}
+
 void check_params(const DynamicsParams& params) {
   if (!(params.restitution > 0.0 && params.restitution <= 1.0))
     throw InputError(fmt::format("restitution e = {} must lie in (0, 1]", params.restitution));
@@ -72,10 +85,7 @@ Simulation::Simulation(const Box& box, std::vector<Particle> particles, const Dy
   tag_.assign(p_.size(), 0);
   if (params_.tc_time > 0.0) last_collision_.assign(p_.size(), -kNever);
   configure_lists();
-  if (sort_every_ > 0.0) {
-    permute(z_order(box_, p_));
-    ++sorts_;
-  }
+  order_records();
   reinitialise();
   schedule_sort();
 }
@@ -92,26 +102,23 @@ void Simulation::set_tuning(const EngineTuning& t) {
   synchronise();
   tuning_ = t;
   configure_lists();
+  order_records();
+  reinitialise();
+  schedule_sort();
+}
+
+void Simulation::order_records() {
   if (sort_every_ > 0.0) {
     permute(z_order(box_, p_));
     ++sorts_;
-    reinitialise();
-    schedule_sort();
-  } else {
-    restore_order();
+  } else if (!id_.empty()) {
+    permute(inverse(id_));
   }
 }
 
 void Simulation::permute(const std::vector<std::uint32_t>& from) {
-  const auto n = static_cast<std::uint32_t>(p_.size());
-  {
-    const std::vector<Particle> old(p_.begin(), p_.end());  // p_ keeps its (huge-page) storage
-    for (std::uint32_t k = 0; k < n; ++k) p_[k] = old[from[k]];
-  }
-  if (!last_collision_.empty()) {
-    const std::vector<double> old = last_collision_;
-    for (std::uint32_t k = 0; k < n; ++k) last_collision_[k] = old[from[k]];
-  }
+  gather(p_, from);
+  if (!last_collision_.empty()) gather(last_collision_, from);
   permute_ids(from);
 }
 
@@ -131,21 +138,11 @@ void Simulation::permute_ids(const std::vector<std::uint32_t>& from) {
 }
 
 void Simulation::relabel(const std::vector<std::uint32_t>& from) {
-  const auto n = static_cast<std::uint32_t>(p_.size());
-  std::vector<std::uint32_t> inv(n);
-  for (std::uint32_t k = 0; k < n; ++k) inv[from[k]] = k;
-  {
-    const std::vector<Prediction> old(pred_.begin(), pred_.end());
-    for (std::uint32_t k = 0; k < n; ++k) pred_[k] = Prediction{inv[old[from[k]].partner], old[from[k]].partner_ncoll};
-  }
-  {
-    const std::vector<Centre> old(centre_.begin(), centre_.end());
-    for (std::uint32_t k = 0; k < n; ++k) centre_[k] = old[from[k]];
-  }
-  {
-    const std::vector<std::uint8_t> old = tag_;
-    for (std::uint32_t k = 0; k < n; ++k) tag_[k] = old[from[k]];
-  }
+  const std::vector<std::uint32_t> inv = inverse(from);
+  gather(pred_, from);
+  for (Prediction& q : pred_) q.partner = inv[q.partner];
+  gather(centre_, from);
+  gather(tag_, from);
   nl_.relabel(from, inv);
   grid_.relabel(inv);
   calendar_.permute_slots(from);
@@ -158,17 +155,6 @@ void Simulation::sort_particles() {
   // the calendar resolves events at exactly the same time.
   relabel(z_order(box_, p_));
   ++sorts_;
-  schedule_sort();
-}
-
-void Simulation::restore_order() {
-  synchronise();
-  if (!id_.empty()) {
-    std::vector<std::uint32_t> from(p_.size());
-    for (std::uint32_t k = 0; k < p_.size(); ++k) from[id_[k]] = k;
-    permute(from);
-  }
-  reinitialise();
   schedule_sort();
 }
 
@@ -185,7 +171,11 @@ const std::vector<Particle>& Simulation::particles() const {
 }
 
 std::vector<Particle>& Simulation::mutable_particles() {
-  if (!id_.empty()) restore_order();
+  if (!id_.empty()) {
+    synchronise();
+    permute(inverse(id_));
+    reinitialise();
+  }
   return p_;
 }
 
@@ -996,7 +986,6 @@ std::unique_ptr<Simulation> Simulation::load(const Box& box, const ckpt::Reader&
       throw IoError(fmt::format("{}: checkpoint memory order is not a permutation of {} particles", r.source(), n));
   }
   s.ids_ = s.id_.empty() ? nullptr : s.id_.data();
-  s.view_.clear();
   return sim;
 }
 

@@ -259,8 +259,8 @@ class Simulation {
   void configure_lists();
   // Re-order the whole state along the Z-order curve, in place (relabel()).
   void sort_particles();
-  // Particles back into the caller's order (all advanced, in the box), then rebuild.
-  void restore_order();
+  // Before a rebuild: the records in Z-order if the engine re-orders, else in the caller's order.
+  void order_records();
   // p_ (and last_collision_, id_) permuted so that new record k is old record from[k]; the
   // lists, grid, predictions and calendar are left to a rebuild.
   void permute(const std::vector<std::uint32_t>& from);
