@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -55,6 +56,7 @@ TEST_F(Cli, BadInputIsOneLineNonZeroAndWritesNothing) {
       {"run --nu 0.64 --e 0.9 " + std::string(kSmall), "--nu"},
       {"run --nu 0.3 --e 0 " + std::string(kSmall), "--e"},
       {"run --nu 0.3 --e 1.01 " + std::string(kSmall), "--e"},
+      {"run --nu 0.3 --e 0.9 --sort-every nan " + std::string(kSmall), "--sort-every"},
       {"run --nu 0.3 --e 0.9 --box 3.5,10,10 --relax 1 --collisions-per-particle 1 --quiet", "box too small"},
       {"run --nu 0.3 --e 0.9 --box 10,10 --relax 1 --collisions-per-particle 1 --quiet", "--box"},
       {"run --nu 0.3 --e 0.9 --box 10,x,10 --relax 1 --collisions-per-particle 1 --quiet", "--box"},
@@ -116,6 +118,34 @@ TEST_F(Cli, RunIsFixedBySeedAndRecordsIt) {
   EXPECT_EQ(ra.attr_string("/h5md/creator", "name"), "edmd");
   // Sigma_xz < 0 under u = gammadot z x.
   EXPECT_LT(ra.read_scalar("/results/pressure_xz"), 0.0);
+}
+
+// --sort-every re-orders the engine's memory (forced here on a system far below the automatic
+// threshold): the same collisions and final positions as without it, the re-orderings and the
+// option recorded; sums over the particles in another order agree to round-off.
+TEST_F(Cli, SortEveryReordersTheMemoryNotTheEvents) {
+  const std::string common = "run --nu 0.35 --e 0.9 --seed 3 " + std::string(kSmall) + " --no-checkpoint";
+  ASSERT_EQ(sh(common + " --out " + file("auto.h5")).code, 0);
+  ASSERT_EQ(sh(common + " --sort-every 1.5 --out " + file("sorted.h5")).code, 0);
+  ASSERT_EQ(sh(common + " --sort-every -1 --out " + file("never.h5")).code, 0);
+  edmd::io::H5Reader a(file("auto.h5")), s(file("sorted.h5")), n(file("never.h5"));
+  EXPECT_EQ(a.attr_int("/diagnostics", "memory_reorderings"), 0);
+  EXPECT_EQ(n.attr_int("/diagnostics", "memory_reorderings"), 0);
+  // At the start and every 1.5 collisions per particle (the production alone holds 20).
+  EXPECT_GT(s.attr_int("/diagnostics", "memory_reorderings"), 14);
+  EXPECT_EQ(s.attr_double("/parameters", "sort_every"), 1.5);
+  EXPECT_EQ(a.attr_double("/parameters", "sort_every"), 0.0);
+  for (const char* c : {"collisions", "list_rebuilds", "list_expiries", "stale_predictions", "window_shifts"}) {
+    EXPECT_EQ(s.attr_int("/diagnostics/production", c), a.attr_int("/diagnostics/production", c)) << c;
+    EXPECT_EQ(n.attr_int("/diagnostics/production", c), a.attr_int("/diagnostics/production", c)) << c;
+  }
+  EXPECT_EQ(s.read_doubles("/particles/all/position/value"), a.read_doubles("/particles/all/position/value"));
+  EXPECT_EQ(s.read_doubles("/particles/all/velocity/value"), a.read_doubles("/particles/all/velocity/value"));
+  EXPECT_EQ(n.read_doubles("/particles/all/position/value"), a.read_doubles("/particles/all/position/value"));
+  for (const char* r : {"/results/temperature", "/results/pressure_xz", "/results/dissipation_rate"}) {
+    const double va = a.read_scalar(r), vs = s.read_scalar(r);
+    EXPECT_NEAR(vs, va, 1e-12 * std::abs(va)) << r;
+  }
 }
 
 TEST_F(Cli, TheoryStartIsTheKineticTheorysSteadyTemperature) {

@@ -152,6 +152,10 @@ int cli_main(int argc, char** argv) {
                   "see drifts slower than the run so far")->capture_default_str();
   run->add_option("--sample-interval", rp.sample_interval,
                   "time between samples of the kinetic quantities; 0 = automatic (20 per block)")->capture_default_str();
+  run->add_option("--sort-every", rp.sort_every,
+                  "engine: re-order the particles in memory along a Z-order curve every this many collisions per "
+                  "particle (faster beyond the CPU caches; the events stay those of a run without it): 0 = auto "
+                  "(from 262144 particles), < 0 = never")->capture_default_str();
   std::string observe_text;
   {
     std::string desc = "comma-separated paper observers for the production (the core scalars are always on):";

@@ -231,6 +231,8 @@ void validate(const RunParams& p) {
                                  p.min_collisions_per_particle, p.collisions_per_particle));
   if (!(std::isfinite(p.sample_interval) && p.sample_interval >= 0.0))
     throw InputError(fmt::format("--sample-interval {} must be >= 0", p.sample_interval));
+  if (!std::isfinite(p.sort_every))
+    throw InputError(fmt::format("--sort-every {} must be a number (0 = auto, < 0 = never)", p.sort_every));
   if (p.out.empty()) throw InputError("--out is required");
   if (!(std::isfinite(p.checkpoint_wall) && p.checkpoint_wall >= 0.0))
     throw InputError(fmt::format("--checkpoint-wall {} must be >= 0 (seconds)", p.checkpoint_wall));
@@ -276,13 +278,13 @@ std::string run_fingerprint(const RunParams& p) {
       "engine={};--nu={:a};--e={:a};--box={:a},{:a},{:a};--shear-rate={:a};--seed={};--relax={:a};"
       "--collisions-per-particle={:a};--from={};--temperature={};--compression-rate={:a};--tc-time={:a};"
       "--batches={};--sample-interval={:a};--target-error={:a};--block-collisions-per-particle={:a};"
-      "--min-collisions-per-particle={:a};--observe=",
+      "--min-collisions-per-particle={:a};--sort-every={:a};--observe=",
       git_version(), p.nu, p.restitution, p.box[0], p.box[1], p.box[2], p.shear_rate, p.seed, p.relax,
       p.collisions_per_particle, p.from, p.initial_temperature_from_theory ? std::string("theory")
       : p.initial_temperature       ? fmt::format("{:a}", *p.initial_temperature)
                                     : std::string("default"),
       p.compression_rate, p.tc_time, p.batches, p.sample_interval, p.target_error, p.block_collisions_per_particle,
-      p.min_collisions_per_particle);
+      p.min_collisions_per_particle, p.sort_every);
   for (std::size_t k = 0; k < p.observe.size(); ++k) f += (k ? "," : "") + p.observe[k];
   f += ";--observer-param=";
   for (const auto& [k, v] : p.observer_options) f += fmt::format("{}:{:a},", k, v);
@@ -415,6 +417,11 @@ RunOutcome execute_run(const RunParams& p) {
     sim = std::make_unique<Simulation>(box, std::move(start.particles),
                                        DynamicsParams{.restitution = p.restitution, .tc_time = p.tc_time}, start.time,
                                        start.delta);
+    if (p.sort_every != 0.0) {
+      EngineTuning t = sim->tuning();
+      t.sort_every = p.sort_every;
+      sim->set_tuning(t);
+    }
   }
   const std::size_t n = sim->size();
   const double nu_actual = static_cast<double>(n) * std::numbers::pi / 6.0 / box.volume();
@@ -608,6 +615,7 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(par, "block_collisions", static_cast<std::int64_t>(per_block));
   w.set_attr(par, "sample_interval", dt_sample);
   w.set_attr(par, "from", p.from);
+  w.set_attr(par, "sort_every", p.sort_every);
   {
     std::string obs;
     for (const auto& o : p.observe) obs += (obs.empty() ? "" : ",") + o;
@@ -688,6 +696,7 @@ RunOutcome execute_run(const RunParams& p) {
   w.set_attr(dg, "total_wall_seconds", ctl.wall_total + seconds_since(t_all));
   w.set_attr(dg, "collisions_per_second", static_cast<double>(c_prod.collisions) / wall);
   w.set_attr(dg, "engine_memory_bytes", static_cast<std::int64_t>(sim->memory_bytes()));
+  w.set_attr(dg, "memory_reorderings", static_cast<std::int64_t>(sim->reorderings()));
   w.commit();
   ck.remove();
 

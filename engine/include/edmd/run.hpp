@@ -30,6 +30,10 @@ struct RunParams {
   double tc_time = 0.0;                   // TC model threshold (0 = off)
   std::uint64_t batches = 50;             // production blocks for batch means
   double sample_interval = 0.0;           // time between samples; 0 = automatic
+  // Engine: re-order the particles in memory along a Z-order curve every this many collisions per
+  // particle (EngineTuning::sort_every): 0 auto (from 262144 particles), < 0 never. The events
+  // are those of a run without it; sums over the particles may differ in the last bits.
+  double sort_every = 0.0;
   double target_error = 0.0;              // stop when the relative errors of the core scalars and of the observers'
                                           // accuracy estimates are all below this (0 = off);
                                           // collisions_per_particle is then the maximum length
