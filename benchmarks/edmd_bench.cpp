@@ -225,7 +225,7 @@ void workload(int repeat, double cpp, const std::string& only) {
     const double nc = static_cast<double>(md.c.collisions);
     const auto per = [&](std::uint64_t v) { return static_cast<double>(v) / nc; };
     fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.0f} | {:.3f} | {:.3f} | {:.3f} | {:.5f} | {:.4f} | {:.1f} | {:.1f} | "
-               "{:.0f} |\n",
+               "{:.1f} |\n",
                k.name, md.n, md.cpu_rate / 1e6, walls[walls.size() / 2] / 1e6, 1e9 / md.cpu_rate, per(md.c.stale),
                per(md.c.list_rebuilds), per(md.c.list_expiries), per(md.c.window_shifts), per(md.c.boundary_crossings),
                md.c.list_rebuilds ? static_cast<double>(md.c.list_candidates) / static_cast<double>(md.c.list_rebuilds)
@@ -459,7 +459,7 @@ void scaling(std::size_t nmax, double cpp) {
     const double nc = static_cast<double>(c.collisions);
     const double ns = 1e9 * cpu / nc;
     if (first == 0) first = ns;
-    fmt::print("| {} | {:.0f} | {:.2f} | {:.3f} | {:.3f} | {:.1f} | {:.0f} | {:.0f} |\n", n, ns, ns / first,
+    fmt::print("| {} | {:.0f} | {:.2f} | {:.3f} | {:.3f} | {:.1f} | {:.1f} | {:.0f} |\n", n, ns, ns / first,
                static_cast<double>(c.list_rebuilds) / nc, static_cast<double>(c.stale) / nc, mean_list(sim),
                static_cast<double>(sim.memory_bytes()) / static_cast<double>(n), peak_rss_mb());
     std::fflush(stdout);

@@ -211,11 +211,12 @@ TEST(NeighbourTable, AListBeyondTheHeadersCapacityIsAnError) {
 // any periodic or Lees–Edwards image, must be among the query's candidates.
 // clustered: 40% of the centres in eight small clusters (cells whose chains run over one to
 // many blocks, at every block size).
+// yscale: the cells' y edge relative to x (the engine's large sheared grids are range-wide along y).
 void check_grid_superset(const Box& box, double width, double reach, int trials, std::uint64_t seed,
-                         bool clustered = false, std::uint32_t want_per_block = 0) {
+                         bool clustered = false, std::uint32_t want_per_block = 0, double yscale = 1.0) {
   const std::size_t n = 400;
   CentreGrid g;
-  g.reset(box, {width, width, 0.75 * width}, n);
+  g.reset(box, {width, yscale * width, 0.75 * width}, n);
   g.set_reach(reach);
   if (want_per_block != 0) ASSERT_EQ(g.per_block(), want_per_block);
   Rng rng(seed);
@@ -354,6 +355,9 @@ TEST(CentreGrid, QueryIsASupersetPeriodic) { check_grid_superset(Box{{12.0, 9.0,
 TEST(CentreGrid, QueryIsASupersetShearedWithDrift) {
   check_grid_superset(Box{{12.0, 9.0, 15.0}, 1.0}, 1.5, 1.5, 400, 3);
   check_grid_superset(Box{{12.0, 9.0, 15.0}, 2.5}, 0.7, 1.3, 400, 4);
+  // Cells wider along y than along x and z, as in the engine's grids from 262144 particles.
+  check_grid_superset(Box{{12.0, 9.0, 15.0}, 1.0}, 1.15, 1.6, 400, 7, false, 0, 1.6 / 1.15);
+  check_grid_superset(Box{{12.0, 9.0, 15.0}, 1.0}, 1.15, 1.6, 200, 8, true, 2, 1.6 / 1.15);
 }
 TEST(CentreGrid, QueryIsASupersetWithLongChains) {
   // The query copies the first two blocks of a cell without looking at its count; chains of

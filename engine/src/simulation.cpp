@@ -34,6 +34,8 @@ constexpr std::size_t kLookahead2Min = 262144;
 constexpr std::size_t kSortMin = 262144;
 constexpr double kSortEvery = 50.0;
 constexpr double kSortEverySheared = 25.0;
+// Under shear, range-wide grid cells along y from this many particles (see configure_lists).
+constexpr std::size_t kWideRowsMin = 262144;
 // Room left between the box half-edge and the reach of a list, so that the minimum image of a
 // listed pair is unique for the whole life of the list.
 constexpr double kImageRoom = 0.1;
@@ -214,20 +216,30 @@ void Simulation::configure_lists() {
   }
   // Auto: the list range; under shear cubes of 1.15 diameters (measured on the paper's workload,
   // benchmarks/edmd_bench: 5-11% faster than range-wide cells at nu = 0.40, the same at 0.58;
-  // 1.15 rather than 1: the same speed within 4% at 20% less grid memory).
-  double cell = tuning_.cell_width > 0.0 ? tuning_.cell_width : (rate > 0.0 ? 1.15 : range_);
+  // 1.15 rather than 1: the same speed within 4% at 20% less grid memory). Narrow cells pay
+  // along x and z, where a query's reach moves with the layer (the drift of the affine flow over
+  // the list's life grows with dz); along y, the vorticity direction, nothing drifts. Beyond the
+  // L3 cache the cells are range-wide along y: fewer rows per query (cache misses there) and 2-3
+  // bytes per particle less grid, which keeps large sheared systems within 200 bytes per particle
+  // (at the paper's N the same memory cut measured 1% slower at nu = 0.40; benchmarks/LOG.md,
+  // session 22).
+  const bool auto_cells = tuning_.cell_width <= 0.0;
+  double cell = auto_cells ? (rate > 0.0 ? 1.15 : range_) : tuning_.cell_width;
+  double ycell = auto_cells && p_.size() >= kWideRowsMin ? std::max(cell, range_) : cell;
   // Cell indices share Particle::cell with the 8-bit frame tag of the list.
-  while (std::floor(box_.L[0] / cell) * std::floor(box_.L[1] / cell) * std::floor(box_.L[2] / cell) >= kCellMask)
+  while (std::floor(box_.L[0] / cell) * std::floor(box_.L[1] / ycell) * std::floor(box_.L[2] / cell) >= kCellMask) {
     cell *= 1.1;
+    ycell *= 1.1;
+  }
   cell = std::max(cell, 0.25);
+  ycell = std::max(ycell, 0.25);
   lookahead_ = tuning_.lookahead >= 0 ? std::min(tuning_.lookahead, 2)
                                       : (p_.size() >= kLookahead2Min ? 2 : (p_.size() >= kLookaheadMin ? 1 : 0));
   const double sort_auto = rate > 0.0 ? kSortEverySheared : kSortEvery;
   sort_every_ = tuning_.sort_every > 0.0 ? tuning_.sort_every
                                          : (tuning_.sort_every == 0.0 && p_.size() >= kSortMin ? sort_auto : 0.0);
   refresh_expiry_table();
-  const double zcell = cell;
-  grid_.reset(box_, {cell, cell, zcell}, p_.size());
+  grid_.reset(box_, {cell, ycell, cell}, p_.size());
   grid_.set_reach(range_ + kQueryMargin);
   nl_.reset(p_.size());
 }

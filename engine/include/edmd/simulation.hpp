@@ -80,8 +80,9 @@ struct EngineTuning {
                              // (auto: 0.7 at nu <= 0.45 falling to 0.25 at nu >= 0.55)
   double frame_period = 0;   // sheared: re-basing period of the shell grid's sheared frame, strain; lists
                              // expire at frame boundaries (auto: a quarter of the list lifetime)
-  double cell_width = 0;     // edge of the shell grid's cells, sigma (auto: the list range 1 + 2 skin;
-                             // under shear 1.15)
+  double cell_width = 0;     // edge of the shell grid's cells, sigma, all three edges (auto: the list
+                             // range 1 + 2 skin; under shear 1.15, and from 262144 particles the
+                             // range along y)
   int lookahead = -1;        // prefetch the likely next events' records during the current one: 0 off,
                              // 1 the next event, 2 the next two (the second one's first links); -1 auto (1
                              // from 16384 particles, below which the hot state is cached; 2 from 262144,
