@@ -14,8 +14,10 @@
 #include "edmd/list_kernel.hpp"
 #include "edmd/neighbour_list.hpp"
 #include "edmd/pair_kernel.hpp"
+#include "edmd/prepare.hpp"
 #include "edmd/random.hpp"
 #include "edmd/simulation.hpp"
+#include "edmd/theory.hpp"
 #include "test_configs.hpp"
 
 namespace edmd {
@@ -928,6 +930,36 @@ TEST(Engine, MemoryPerParticleIsReported) {
   std::printf("engine memory: %.0f bytes per particle, largest list block %u\n", per, sim.list_capacity());
   EXPECT_GT(per, 64.0);
   EXPECT_LT(per, 260.0);
+}
+
+// Issue 6's budget: at most 200 bytes of engine state per particle (observers off) on the paper's
+// workload, 20 x 10 x 40 at nu = 0.40, elastic and sheared at e = 0.92 and 0.70 (the sheared
+// lists are the longest), the largest at the start and every 20 of 120 collisions per particle
+// from a fresh start (the first lists, laid out with full lives, are the longest: e = 0.92 199.6
+// after 20, 197 later). The
+// engine's bytes are the same on every build (the v3 and v4 copies of this test).
+TEST(Engine, MemoryWithinBudgetOnThePapersWorkload) {
+  for (const double e : {1.0, 0.92, 0.70}) {
+    const double rate = e < 1.0 ? 1.0 : 0.0;
+    const Box box{{20.0, 10.0, 40.0}, rate};
+    Rng rng(31);
+    auto p = compress_lubachevsky_stillinger(box, particle_count(box, 0.40), rng, 0.05);
+    const double T0 = e < 1.0 ? theory::steady_temperature(0.40, e, theory::g0_torquato(0.40), rate) : 1.0;
+    impose_shear_flow(box, p, T0, rng);
+    Simulation sim(box, p, DynamicsParams{.restitution = e});
+    const auto n = static_cast<std::uint64_t>(sim.size());
+    double worst = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n);
+    for (int block = 0; block < 6; ++block) {
+      sim.run(StopCondition{.collisions = 10 * n});  // 20 collisions per particle per block
+      worst = std::max(worst, static_cast<double>(sim.memory_bytes()) / static_cast<double>(n));
+    }
+    double listed = 0.0;
+    for (std::uint32_t i = 0; i < sim.size(); ++i) listed += sim.neighbour_lists().count(i);
+    std::printf("e = %.2f: engine memory at most %.1f bytes per particle (N = %zu, mean list %.1f)\n", e, worst,
+                sim.size(), listed / static_cast<double>(n));
+    EXPECT_LE(worst, 200.0) << "e = " << e;
+    EXPECT_GT(worst, 64.0) << "e = " << e;  // at least the particle records
+  }
 }
 
 }  // namespace
