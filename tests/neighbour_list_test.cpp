@@ -919,25 +919,12 @@ TEST(Engine, CellListForObserversHoldsEveryParticleInItsCell) {
   EXPECT_EQ(found, close);
 }
 
-TEST(Engine, MemoryPerParticleIsReported) {
-  Rng rng(12);
-  const Box box = test::cubic_box(4 * 216, 0.45, 0.0);
-  auto p = test::fcc(box, 6, rng);
-  test::thermalise(box, p, 1.0, rng);
-  Simulation sim(box, p, DynamicsParams{});
-  sim.run(StopCondition{.collisions = 20000});
-  const double per = static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.size());
-  std::printf("engine memory: %.0f bytes per particle, largest list block %u\n", per, sim.list_capacity());
-  EXPECT_GT(per, 64.0);
-  EXPECT_LT(per, 260.0);
-}
-
 // Issue 6's budget: at most 200 bytes of engine state per particle (observers off) on the paper's
 // workload, 20 x 10 x 40 at nu = 0.40, elastic and sheared at e = 0.92 and 0.70 (the sheared
 // lists are the longest), the largest at the start and every 20 of 120 collisions per particle
 // from a fresh start (the first lists, laid out with full lives, are the longest: e = 0.92 199.6
-// after 20, 197 later). The
-// engine's bytes are the same on every build (the v3 and v4 copies of this test).
+// after 20, 197 later). The engine's bytes are the same on every build (the v3 and v4 copies of
+// this test).
 TEST(Engine, MemoryWithinBudgetOnThePapersWorkload) {
   for (const double e : {1.0, 0.92, 0.70}) {
     const double rate = e < 1.0 ? 1.0 : 0.0;

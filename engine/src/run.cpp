@@ -416,12 +416,7 @@ RunOutcome execute_run(const RunParams& p) {
     throw_if_interrupted();
     sim = std::make_unique<Simulation>(box, std::move(start.particles),
                                        DynamicsParams{.restitution = p.restitution, .tc_time = p.tc_time}, start.time,
-                                       start.delta);
-    if (p.sort_every != 0.0) {
-      EngineTuning t = sim->tuning();
-      t.sort_every = p.sort_every;
-      sim->set_tuning(t);
-    }
+                                       start.delta, EngineTuning{.sort_every = p.sort_every});
   }
   const std::size_t n = sim->size();
   const double nu_actual = static_cast<double>(n) * std::numbers::pi / 6.0 / box.volume();

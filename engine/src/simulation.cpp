@@ -63,8 +63,8 @@ void check_params(const DynamicsParams& params) {
 }  // namespace
 
 Simulation::Simulation(const Box& box, std::vector<Particle> particles, const DynamicsParams& params,
-                       double t0, double delta0)
-    : box_(box), params_(params), p_(std::move(particles)), t_origin_(t0),
+                       double t0, double delta0, const EngineTuning& tuning)
+    : box_(box), params_(params), tuning_(tuning), p_(std::move(particles)), t_origin_(t0),
       le_(box, box.shear_rate != 0.0 ? delta0 : 0.0) {
   if (p_.size() >= UINT32_MAX - 1) throw InputError("too many particles for 32-bit indices");
   check_params(params);

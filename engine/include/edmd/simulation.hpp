@@ -111,9 +111,10 @@ class Simulation {
  public:
   // Particles are in the primary box (wrapped on entry) at t0, the absolute start time (their
   // local times are ignored, so another Simulation's particles() after synchronise() will do);
-  // delta0 is the Lees–Edwards offset at t0.
+  // delta0 is the Lees–Edwards offset at t0. `tuning` as set_tuning would set it, without the
+  // rebuild a later call makes.
   Simulation(const Box& box, std::vector<Particle> particles, const DynamicsParams& params,
-             double t0 = 0.0, double delta0 = 0.0);
+             double t0 = 0.0, double delta0 = 0.0, const EngineTuning& tuning = {});
   // Not copied or moved: ids_ points into its own id_.
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
