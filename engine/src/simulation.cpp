@@ -643,6 +643,7 @@ void Simulation::rebuild_list(std::uint32_t i) {
     nl_.push(i, scratch_[k]);
     nl_.push(scratch_[k], i);
   }
+  mid_stage();
   predict(i);
 }
 
@@ -660,6 +661,7 @@ StopReason Simulation::run(const StopCondition& stop) {
   const auto nsys = static_cast<std::uint32_t>(p_.size());
   StopReason reason = StopReason::time;
   std::uint32_t started = nsys;  // the slot whose first links the lookahead started last round
+  mid_ = nsys;
   // The collision count at which the loop must stop or re-order the particles (the one test of
   // both on the per-collision path).
   std::uint64_t alarm = std::min(stop_collisions_, next_sort_);
@@ -676,7 +678,12 @@ StopReason Simulation::run(const StopCondition& stop) {
     // next event is started early, in stages. Depth 1: its first links now, the second (which
     // need them) after this event's work, the third when it comes due (process_pair). Depth 2
     // (beyond the L3 cache): the first links of the third event now as well, so that the next
-    // event's second links can start now and its neighbours' records after this event's work.
+    // event's second links can start now and its neighbours' records after this event's work; and
+    // the partner's chain one link further (its list head at the end of the event before, its
+    // block half-way through this one: mid_stage), so that the partner's neighbours' records too
+    // start after this event's work instead of after the next event's collision arithmetic
+    // (-5% per collision at 1e6; the same mid-event stage at depth 1, N ~ 1e5 with the state in
+    // L3, measured no gain).
     std::uint32_t ahead = nsys;
     bool staged = false;
     if (lookahead_ > 0) {
@@ -696,6 +703,9 @@ StopReason Simulation::run(const StopCondition& stop) {
         stage_prediction(ahead);
       }
     }
+    mid_ = lookahead_ > 1 && ahead < nsys ? ahead : nsys;
+    mid_full_ = !staged;
+    mid_done_ = false;
     if (pred_[i].partner != i) {
       process_pair(i);
       if (counts_.collisions >= alarm) {
@@ -706,21 +716,41 @@ StopReason Simulation::run(const StopCondition& stop) {
         sort_particles();
         alarm = std::min(stop_collisions_, next_sort_);
         started = nsys;
+        mid_ = nsys;
         continue;  // the lookahead's slots name records that have moved
       }
     } else {
       rebuild_list(i);
     }
     if (ahead < nsys) {
-      if (staged) {
+      if (mid_done_) {
+        prefetch_neighbours(ahead);
+        if (staged)
+          prefetch_neighbours(pred_[ahead].partner);
+        else
+          nl_.prefetch_block(pred_[ahead].partner);
+      } else if (staged) {
         prefetch_neighbours(ahead);
         nl_.prefetch_block(pred_[ahead].partner);
       } else {
         stage_partner(ahead);
       }
     }
+    // Depth 2: the event after next has its prediction record by now (started at the top of this
+    // round): its partner's list head, for the block the next round's mid-event stage starts.
+    if (lookahead_ > 1 && started < nsys) nl_.prefetch_head(pred_[started].partner);
+    mid_ = nsys;
     if (((counts_.events() & 0xFFFF) == 0)) check_progress();
   }
+}
+
+void Simulation::mid_stage() noexcept {
+  if (mid_ >= p_.size()) return;
+  if (mid_full_)
+    stage_partner(mid_);
+  else
+    nl_.prefetch_block(pred_[mid_].partner);
+  mid_done_ = true;
 }
 
 void Simulation::stage_prediction(std::uint32_t e) const noexcept {
@@ -785,6 +815,7 @@ void Simulation::process_pair(std::uint32_t i) {
   advance(a);
   if (b.ncoll != q.partner_ncoll) {
     ++counts_.stale;
+    mid_stage();
     predict(i);
     return;
   }
@@ -820,6 +851,7 @@ void Simulation::process_pair(std::uint32_t i) {
   if (!(c.cn < g)) {
     // Round-off turned a grazing approach into a recession: nothing to do but re-predict.
     ++counts_.stale;
+    mid_stage();
     predict(i);
     return;
   }
@@ -839,6 +871,7 @@ void Simulation::process_pair(std::uint32_t i) {
   }
   ++counts_.collisions;
   prefetch_neighbours(j);
+  mid_stage();
   predict_both(i, j);
   // After the predictions, not before: an observer's first touch of its own per-pair memory is a
   // cache miss at large tables, and the predictions give the prefetch above time to land. The

@@ -293,6 +293,13 @@ class Simulation {
   std::vector<std::uint32_t> scratch_;  // candidates of a list query, then its hits
   std::uint32_t last_candidates_ = 0;
   int lookahead_ = 0;  // depth: 0, 1, 2
+  // Depth 2: the lookahead's stage in the middle of an event (before its predictions), for the
+  // next event mid_ (size() when none): its partner's list block if its first links were started
+  // a round early (the usual case), else its partner's links (stage_partner). mid_done_: the stage
+  // ran, so the end of the event may use what it started. Hints only.
+  std::uint32_t mid_ = 0xFFFFFFFFu;
+  bool mid_full_ = false, mid_done_ = false;
+  void mid_stage() noexcept;
   std::vector<Observer*> collision_obs_, sample_obs_;
   std::vector<const Observer*> prefetch_obs_;  // the collision observers that want prefetch()
   // Spatial re-ordering: the caller's index of each record (empty: the caller's order), the
