@@ -723,15 +723,14 @@ StopReason Simulation::run(const StopCondition& stop) {
       rebuild_list(i);
     }
     if (ahead < nsys) {
-      if (mid_done_) {
+      // Staged or partner-staged half-way (mid_done_): ahead's block is in; its partner's block
+      // too only if both (staged, then the mid-event stage started it).
+      if (staged || mid_done_) {
         prefetch_neighbours(ahead);
-        if (staged)
+        if (staged && mid_done_)
           prefetch_neighbours(pred_[ahead].partner);
         else
           nl_.prefetch_block(pred_[ahead].partner);
-      } else if (staged) {
-        prefetch_neighbours(ahead);
-        nl_.prefetch_block(pred_[ahead].partner);
       } else {
         stage_partner(ahead);
       }
