@@ -922,9 +922,10 @@ TEST(Engine, CellListForObserversHoldsEveryParticleInItsCell) {
 // Issue 6's budget: at most 200 bytes of engine state per particle (observers off) on the paper's
 // workload, 20 x 10 x 40 at nu = 0.40, elastic and sheared at e = 0.92 and 0.70 (the sheared
 // lists are the longest), the largest at the start and every 20 of 120 collisions per particle
-// from a fresh start (the first lists, laid out with full lives, are the longest: e = 0.92 199.6
-// after 20, 197 later). The engine's bytes are the same on every build (the v3 and v4 copies of
-// this test).
+// from a fresh start. A fresh start needs no more than the steady state: its first lists start
+// with the spread of ages of later ones (laid out with full lives instead, e = 0.92 peaked at
+// 199.6 in its first 20 collisions per particle against 197.3 later). The engine's bytes are the
+// same on every build (the v3 and v4 copies of this test).
 TEST(Engine, MemoryWithinBudgetOnThePapersWorkload) {
   for (const double e : {1.0, 0.92, 0.70}) {
     const double rate = e < 1.0 ? 1.0 : 0.0;
@@ -935,11 +936,14 @@ TEST(Engine, MemoryWithinBudgetOnThePapersWorkload) {
     impose_shear_flow(box, p, T0, rng);
     Simulation sim(box, p, DynamicsParams{.restitution = e});
     const auto n = static_cast<std::uint64_t>(sim.size());
-    double worst = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n);
+    double worst = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n), first = 0.0, last = 0.0;
     for (int block = 0; block < 6; ++block) {
       sim.run(StopCondition{.collisions = 10 * n});  // 20 collisions per particle per block
-      worst = std::max(worst, static_cast<double>(sim.memory_bytes()) / static_cast<double>(n));
+      last = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n);
+      if (block == 0) first = std::max(worst, last);
+      worst = std::max(worst, last);
     }
+    EXPECT_LE(first, last + 0.5) << "e = " << e << ": the fresh start's lists need more than the steady state's";
     double listed = 0.0;
     for (std::uint32_t i = 0; i < sim.size(); ++i) listed += sim.neighbour_lists().count(i);
     std::printf("e = %.2f: engine memory at most %.1f bytes per particle (N = %zu, mean list %.1f)\n", e, worst,

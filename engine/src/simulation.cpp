@@ -427,6 +427,18 @@ void Simulation::reinitialise() {
   grid_.clear();
   for (std::uint32_t i = 0; i < p_.size(); ++i) {
     set_centre(i);
+    // Under shear the first lists start with the spread of ages that later lists have, as if
+    // made 0 .. frame_lives - 1 frames ago (an earlier expiry is always valid): lists laid out
+    // all at once with full lives would be ~3% longer, and would all expire at the same frame
+    // boundary. At the paper's workload the peak engine memory of a fresh start falls from
+    // 199.6 to 197.2 bytes per particle, the steady state's (benchmarks/LOG.md, session 24).
+    // The age follows the caller's index, not the memory order, which a re-ordering changes.
+    if (frame_lives_ > 1) {
+      const std::uint32_t who = id_.empty() ? i : id_[i];
+      const std::uint32_t tag = (frame_index_ - who % frame_lives_) & 0xFFu;
+      p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
+      tag_[i] = static_cast<std::uint8_t>(tag);
+    }
     double x, y, z;
     const std::uint32_t c = centre_cell(i, x, y, z);
     p_[i].cell = (p_[i].cell & ~kCellMask) | c;
