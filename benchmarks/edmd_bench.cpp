@@ -319,7 +319,7 @@ ObsResult run_config(const RelaxedState& s, double e, const ObsConfig& k, double
     sim.add_sample_observer(&scalars);
   }
   sim.set_sample_interval(dt_sample);
-  const ObserverContext ctx{s.box, n, e, sim.time(), per_block, dt_sample, k.options};
+  const ObserverContext ctx{s.box, n, e, sim.time(), per_block, dt_sample, 0.0, k.options};
   std::vector<std::unique_ptr<MeasurementObserver>> extra;
   for (const auto& name : k.observe) {
     extra.push_back(make_observer(name, ctx));

@@ -222,7 +222,7 @@ TEST(ObserverCheckpoint, EveryObserverRestoresExactly) {
   sim.run(StopCondition{.collisions = 50 * n});
   const std::uint64_t per_block = 5 * n;
   const double dt = 0.02;
-  const ObserverContext ctx{box, n, 0.9, sim.time(), per_block, dt, {}};
+  const ObserverContext ctx{box, n, 0.9, sim.time(), per_block, dt, 0.0, {}};
   const std::vector<std::string> names{"tcoll", "cn", "rdf", "corr", "profile"};
   auto attach = [&](Simulation& s, ScalarsObserver& sc, std::vector<std::unique_ptr<MeasurementObserver>>& v) {
     s.clear_observers();

@@ -169,6 +169,32 @@ TEST_F(Cli, TheoryStartIsTheKineticTheorysSteadyTemperature) {
   EXPECT_GT(hot.front(), 5.0 * t0);
 }
 
+// The c_n bins are scaled by a temperature fixed by the parameters (sheared inelastic: the
+// kinetic theory's steady T, whatever the start; unsheared: the initial temperature), so that
+// two seeds, or a run and its baseline, bin alike and are compared bin by bin; cn.temperature=0
+// calibrates by the run's own first collisions instead (edges that move with the trajectory).
+TEST_F(Cli, CnBinsAreFixedByTheParametersNotTheTrajectory) {
+  const std::string sheared = "run --nu 0.35 --e 0.9 --observe cn " + std::string(kSmall);
+  ASSERT_EQ(sh(sheared + " --seed 1 --out " + file("s1.h5")).code, 0);
+  ASSERT_EQ(sh(sheared + " --seed 2 --out " + file("s2.h5")).code, 0);  // the hot start, another seed
+  ASSERT_EQ(sh(sheared + " --seed 1 --observer-param cn.temperature=0 --out " + file("m1.h5")).code, 0);
+  ASSERT_EQ(sh(sheared + " --seed 2 --observer-param cn.temperature=0 --out " + file("m2.h5")).code, 0);
+  const std::string still = "run --nu 0.35 --e 1 --shear-rate 0 --temperature 2.5 --observe cn " + std::string(kSmall);
+  ASSERT_EQ(sh(still + " --out " + file("u.h5")).code, 0);
+  const double t_theory = edmd::theory::steady_temperature(0.35, 0.9, edmd::theory::g0_torquato(0.35), 1.0);
+  auto cal = [&](const std::string& f) { return edmd::io::H5Reader(file(f)).attr_double("/observables/cn", "calibration_temperature"); };
+  auto edges = [&](const std::string& f) { return edmd::io::H5Reader(file(f)).read_doubles("/observables/cn/edges"); };
+  EXPECT_DOUBLE_EQ(cal("s1.h5"), t_theory);
+  EXPECT_EQ(edges("s1.h5"), edges("s2.h5"));
+  EXPECT_DOUBLE_EQ(edges("s1.h5")[1], 0.02 * std::sqrt(t_theory));
+  EXPECT_DOUBLE_EQ(cal("u.h5"), 2.5);
+  // Measured calibrations differ between trajectories (T_coll of 4096 collisions each).
+  EXPECT_NE(cal("m1.h5"), cal("m2.h5"));
+  EXPECT_NE(edges("m1.h5"), edges("m2.h5"));
+  EXPECT_NE(sh(sheared + " --observer-param cn.temperature=-1 --out " + file("bad.h5")).code, 0);
+  EXPECT_FALSE(fs::exists(file("bad.h5")));
+}
+
 TEST_F(Cli, FromContinuesTheFinalConfiguration) {
   ASSERT_EQ(sh("run --nu 0.35 --e 0.9 " + std::string(kSmall) + " --out " + file("a.h5")).code, 0);
   const Result r = sh("run --nu 0.35 --e 0.9 " + std::string(kSmall) + " --from " + file("a.h5") + " --out " + file("b.h5"));

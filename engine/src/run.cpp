@@ -538,7 +538,14 @@ RunOutcome execute_run(const RunParams& p) {
   const double dt_sample = ctl.dt_sample;
   const double t_prod0 = ctl.t_prod0;
   ScalarsObserver scalars(box, n, t_prod0, per_block);
-  const ObserverContext ctx{box, n, p.restitution, t_prod0, per_block, dt_sample, p.observer_options};
+  // The reference temperature scales the c_n bins: fixed by the parameters, so that every seed of
+  // a state point bins alike (a run from a file, other than a sheared inelastic one, has no such
+  // temperature: its bins are calibrated by its first collisions).
+  const double t_ref = p.sheared() && p.restitution < 1.0
+                           ? theory::steady_temperature(p.nu, p.restitution, theory::g0_torquato(p.nu), p.shear_rate)
+                       : p.from.empty() ? T0
+                                        : 0.0;
+  const ObserverContext ctx{box, n, p.restitution, t_prod0, per_block, dt_sample, t_ref, p.observer_options};
   for (const auto& name : p.observe) extra.push_back(make_observer(name, ctx));
   if (resume && resume->value<Control>("control").phase == Phase::production) {
     scalars.load_state(*resume, "scalars/");

@@ -12,13 +12,19 @@ Tolerance rule, per table kind (file-name prefix):
   kt_*           theory at measured state points (no errors): to derived_r, or not compared
                  when derived_r is not given (its measured inputs are compared elsewhere).
 Rows are matched by their key columns; a missing or extra row, table or column is a failure.
-Exception: the c_n histograms (exp_cn_*) have bins calibrated by the run itself (edmd scales
-them with a temperature measured at the start of the production), so their edges move with the
-trajectory. When their edges differ from the baseline's, both histograms are integrated over the
-same coarse intervals (groups of --rebin baseline bins, a density taken as uniform within a
-bin) and the probabilities of these intervals are compared by the rule above, the errors of the
-bins added in quadrature, over the range that both histograms cover (their c_max moves too).
-When the edges agree, P is compared bin by bin.
+Exception: the c_n histograms (exp_cn_*) have bins scaled by a calibration temperature. edmd
+fixes it by the run's parameters (the workflow's runs: the same edges for every trajectory of a
+state point), but a run from a file, or one made with cn.temperature=0 or by an older edmd,
+calibrates by its own first collisions, and then the edges move with the trajectory. When the
+edges agree, P is compared bin by bin, each bin with its own batch-means error. When they
+differ, both histograms are integrated over the same coarse intervals (groups of --rebin
+baseline bins, a density taken as uniform within a bin) over the range that both cover (their
+c_max moves too), and the probabilities of these intervals are compared by the rule above with
+the errors of their bins added linearly: the fluctuations of neighbouring bins are correlated
+(a fluctuation of the temperature lifts a whole tail at once), so the error of a sum cannot be
+had from the bins' errors alone, and their sum is its upper bound (adding in quadrature, which
+assumes independent bins, underestimated the tail intervals of P_all at nu = 0.58 about
+threefold: benchmarks/LOG.md, session 24).
 The verdict never raises on data: it is written to --out and check_gate.py turns it into the
 exit status. Every failure names the figure, the table, the point, both values with their
 errors and the allowed gap.
@@ -59,14 +65,15 @@ def same_edges(t, b, rel):
 
 
 def interval_mass(t, lo, hi):
-    """Probability of [lo, hi) of a histogram table (density uniform within a bin) and error."""
-    m = v = 0.0
+    """Probability of [lo, hi) of a histogram table (density uniform within a bin) and the
+    upper bound of its error (the bins' errors added linearly: they are correlated)."""
+    m = e = 0.0
     for l, h, p, s in zip(t.col("cn_lo"), t.col("cn_hi"), t.col("P"), t.col("P_err")):
         w = min(h, hi) - max(l, lo)
         if w > 0:
             m += p * w
-            v += (s * w) ** 2
-    return m, math.sqrt(v)
+            e += s * w
+    return m, e
 
 
 def rebinned(t, b, n):

@@ -8,6 +8,8 @@
 Replaces figures/baselines/<name>/figN/*.dat by copies of the dataset tables and writes
 figures/baselines/<name>/meta.json: date, host, git commit / describe / dirty state, edmd
 --version, the configuration name and every run's parameters (the manifest) with its wall time.
+Given the tables of some figures only, it replaces those and keeps the earlier meta.json, for
+the tables it leaves, under "earlier".
 """
 
 import argparse
@@ -64,10 +66,24 @@ def main():
             with open(bench) as f:
                 head, vals = f.readline().split("\t"), f.readline().split("\t")
             run["wall_seconds"] = float(vals[head.index("s")])
+    # A write of some figures only keeps the record of the tables it leaves in place.
+    earlier = None
+    old_path = os.path.join(a.dest, "meta.json")
+    if os.path.exists(old_path):
+        try:
+            with open(old_path) as f:
+                old = json.load(f)
+        except (OSError, ValueError):
+            old = None
+        if isinstance(old, dict):
+            left = sorted(set(old.get("tables", [])) - set(a.tables))
+            if left:
+                earlier = {"tables": left, "meta": old}
     meta = {
         "note": ("git_* describe the repository when these baselines were written; engine is "
                  "`edmd --version` of the binary given to the workflow (the one that made the runs, "
-                 "unless it was rebuilt since); runs holds every run's parameters and wall time"),
+                 "unless it was rebuilt since); runs holds every run's parameters and wall time; "
+                 "earlier (a write of some figures only) holds the record of the tables it left"),
         "written": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "host": platform.node(),
         "configuration": a.name,
@@ -78,6 +94,8 @@ def main():
         "tables": sorted(a.tables),
         "runs": manifest["runs"],
     }
+    if earlier:
+        meta["earlier"] = earlier
     write_atomic(os.path.join(a.dest, "meta.json"), json.dumps(meta, indent=1, sort_keys=True) + "\n")
     if meta["git_dirty_files"]:
         print(f"update_baselines: warning: the working tree has uncommitted changes "

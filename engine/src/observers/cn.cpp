@@ -23,11 +23,20 @@ CnObserver::CnObserver(const ObserverContext& ctx, const CnParams& p)
       memory_(p.memory_time > 0.0 ? p.memory_time : obs::time_unit(ctx.box)), t_warm_(ctx.t_start + memory_),
       base_(ctx.t_start), overflow_(ctx.n), has_overflow_((ctx.n + 63) / 64, 0), next_sweep_(ctx.t_start + 0.25 * memory_) {
   if (p_.bins == 0 || !(p_.width_over_sqrt_t > 0.0)) throw InputError("cn: bins and bin width must be positive");
+  if (!(p_.calibration_temperature >= 0.0) || !std::isfinite(p_.calibration_temperature))
+    throw InputError("cn: the calibration temperature must be >= 0 (0: measured)");
   Slots empty{};
   std::fill(std::begin(empty.partner), std::end(empty.partner), kEmpty);
   std::fill(std::begin(empty.t), std::end(empty.t), -std::numeric_limits<float>::infinity());
   slots_.assign(ctx.n, empty);
-  pending_.reserve(std::max<std::size_t>(1, p_.calibration_collisions));
+  if (p_.calibration_temperature > 0.0) {
+    t_cal_ = p_.calibration_temperature;
+    width_ = p_.width_over_sqrt_t * std::sqrt(t_cal_);
+    inv_width_ = 1.0 / width_;
+    p_.calibration_collisions = 0;
+  } else {
+    pending_.reserve(std::max<std::size_t>(1, p_.calibration_collisions));
+  }
 }
 
 CnObserver::LineMasks CnObserver::line_masks(const Slots& l, std::uint32_t key, double rel, double memory) noexcept {
@@ -317,6 +326,9 @@ void CnObserver::write(io::H5Writer& w, const ScalarsObserver& /*scalars*/) cons
   w.set_attr(g, "width_over_sqrt_t", p_.width_over_sqrt_t);
   w.set_attr(g, "calibration_collisions", static_cast<std::int64_t>(p_.calibration_collisions));
   w.set_attr(g, "calibration_temperature", t_cal_);
+  w.set_attr(g, "calibration", std::string(p_.calibration_temperature > 0.0
+                                               ? "given (the run's reference temperature unless set by cn.temperature)"
+                                               : "measured: <c_n^2>/4 of the first calibration_collisions collisions"));
   w.set_attr(g, "memory_time", memory_);
   w.set_attr(g, "warmup_time", memory_);
   w.set_attr(g, "memory_peak_entries", static_cast<std::int64_t>(peak_entries_));

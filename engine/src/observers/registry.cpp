@@ -42,7 +42,10 @@ const std::vector<ObserverInfo>& observer_catalogue() {
 const std::vector<ObserverParameter>& observer_parameters() {
   static const std::vector<ObserverParameter> p{
       {"cn.bins", "number of |c_n| bins (default 600)"},
-      {"cn.bin_width", "bin width in units of sqrt(T) of the first production collisions (default 0.02)"},
+      {"cn.bin_width", "bin width in units of sqrt(T_cal) (default 0.02)"},
+      {"cn.temperature", "T_cal, the temperature that scales the bins (default: the run's reference temperature, fixed by "
+                         "its parameters: the kinetic theory's steady T of a sheared inelastic run, else the initial "
+                         "temperature; 0 or a run from a file: <c_n^2>/4 of the first 4096 production collisions)"},
       {"cn.memory", "pair memory of P_interval in units of 1/gammadot (default 1)"},
       {"rdf.r_max", "largest r in sigma (default 4)"},
       {"rdf.fine_bin", "bin width near contact in sigma (default 0.001)"},
@@ -88,9 +91,11 @@ std::unique_ptr<MeasurementObserver> make_observer(const std::string& name, cons
   if (name == "tcoll") return std::make_unique<TcollObserver>(ctx);
   if (name == "cn") {
     CnParams p;
+    p.calibration_temperature = ctx.reference_temperature;
     apply_options(name, ctx, [&](const std::string& k, double v) {
       if (k == "bins") p.bins = count_of("cn.bins", v);
       else if (k == "bin_width") p.width_over_sqrt_t = v;
+      else if (k == "temperature") p.calibration_temperature = v;
       else if (k == "memory") p.memory_time = v;
       else return false;
       return true;

@@ -9,12 +9,18 @@
 //                     P_all but not P_interval, since their history is unknown).
 // Both are normalised densities, sum_k P_k w = 1 - overflow fraction, with per-bin jackknife
 // errors over the production blocks. Bins: `bins` equal bins of width
-// w = width_over_sqrt_t * sqrt(T_cal) from 0, with T_cal = <c_n^2>/4 over the first
-// `calibration_collisions` collisions (they are binned once the edges are fixed); speeds beyond
-// the last edge are counted as overflow.
+// w = width_over_sqrt_t * sqrt(T_cal) from 0; speeds beyond the last edge are counted as
+// overflow. T_cal is given (`calibration_temperature`; the CLI passes the run's reference
+// temperature, fixed by its parameters) or else <c_n^2>/4 over the first
+// `calibration_collisions` collisions (they are binned once the edges are fixed). A given T_cal
+// makes the bins the same for every trajectory of a state point, so that histograms of two
+// runs (a baseline, the seeds of an ensemble) are compared bin by bin, each bin with its own
+// batch-means error: with measured edges they must be re-binned, and the errors of the fine
+// bins summed into a coarse one are correlated (a fluctuation of the temperature moves a whole
+// tail at once), which no sum of independent errors describes.
 //
-// H5MD: /observables/cn with attributes bins, bin_width, c_max, calibration_collisions,
-// calibration_temperature, memory_time, warmup_time, collisional_temperature; datasets
+// H5MD: /observables/cn with attributes bins, bin_width, c_max, calibration_collisions (0 when
+// given), calibration_temperature, calibration, memory_time, warmup_time, collisional_temperature; datasets
 // edges [bins+1], all/{density,density_error,counts}, interval/{...}, each group with attributes
 // collisions, overflow. /results/{cn_interval_temperature, cn_interval_fraction}.
 // Cost: two cache lines of recent partners per collision, prefetched when the pair is known
@@ -30,7 +36,8 @@ namespace edmd {
 struct CnParams {
   std::size_t bins = 600;
   double width_over_sqrt_t = 0.02;             // bin width in units of sqrt(T_cal): c_max = 12 sqrt(T_cal)
-  std::size_t calibration_collisions = 4096;   // collisions used to fix the bin width
+  std::size_t calibration_collisions = 4096;   // collisions used to fix the bin width (measured T_cal)
+  double calibration_temperature = 0.0;        // > 0: T_cal given; 0: measured from the first collisions
   double memory_time = 0.0;                    // 0: one time unit (1/gammadot, or 1 unsheared)
 };
 

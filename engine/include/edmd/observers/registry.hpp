@@ -31,6 +31,10 @@ struct ObserverContext {
                                          // (the same boundaries as the core scalars: estimates
                                          // may be combined block by block with theirs)
   double sample_interval = 0.0;          // time between on_sample calls
+  // A temperature fixed by the run's parameters, not by its trajectory (0: none): the kinetic
+  // theory's steady temperature of a sheared inelastic run, else the initial temperature of a
+  // fresh start. Histogram bins scaled with it are the same for every seed of a state point.
+  double reference_temperature = 0.0;
   // User settings `<observer>.<parameter>` = value (from --observer-param), validated by
   // make_observer against observer_parameters().
   std::map<std::string, double> options;
