@@ -8,8 +8,9 @@
 Replaces figures/baselines/<name>/figN/*.dat by copies of the dataset tables and writes
 figures/baselines/<name>/meta.json: date, host, git commit / describe / dirty state, edmd
 --version, the configuration name and every run's parameters (the manifest) with its wall time.
-Given the tables of some figures only, it replaces those and keeps the earlier meta.json, for
-the tables it leaves, under "earlier".
+Given some tables only, it replaces those (and removes a figure's baseline tables that its
+dataset no longer has) and keeps the earlier meta.json, for the tables it leaves, under
+"earlier".
 """
 
 import argparse
@@ -51,10 +52,13 @@ def main():
            "dirty": dirty.splitlines() if dirty else []}
     figs = sorted({t.split("/")[0] for t in a.tables})
     for fig in figs:
+        # A baseline table that the figure's dataset no longer has is stale; one that it has but
+        # that is not written now stays (a write of some tables only).
         d = os.path.join(a.dest, fig)
-        if os.path.isdir(d):
-            shutil.rmtree(d)
-        os.makedirs(d)
+        os.makedirs(d, exist_ok=True)
+        for name in os.listdir(d):
+            if not os.path.exists(os.path.join(a.data, fig, name)):
+                os.remove(os.path.join(d, name))
     for t in a.tables:
         shutil.copyfile(os.path.join(a.data, t), os.path.join(a.dest, t))
 

@@ -145,6 +145,23 @@ assert m["git_commit"] and m["git_describe"] and m["engine"] and m["runs"], m.ke
 assert all("args" in r for r in m["runs"].values())
 EOF
 ok "update_baselines writes the tables and meta.json (git version, engine, run parameters)"
+# A write of some tables only: the others stay, a stale one goes, meta.json keeps their record.
+echo stale > "$T/baselines/fig5/stale.dat"
+echo changed > "$T/baselines/fig5/sim_a.dat"
+python3 workflow/scripts/update_baselines.py --name quick --data "$R/data" --dest "$T/baselines" \
+  --manifest "$R/runs.json" --engine "$ENGINE" --benchmarks "$R/benchmarks/runs" \
+  --out "$T/partial.txt" fig5/exp_cn_all_a.dat 2> "$T/partial.log" \
+  || { cat "$T/partial.log" >&2; fail "partial update_baselines"; }
+cmp -s "$R/data/fig5/exp_cn_all_a.dat" "$T/baselines/fig5/exp_cn_all_a.dat" || fail "partial write: table not written"
+grep -qx changed "$T/baselines/fig5/sim_a.dat" || fail "partial write replaced a table it was not given"
+test ! -e "$T/baselines/fig5/stale.dat" || fail "partial write kept a table the dataset does not have"
+python3 - "$T/baselines/meta.json" <<'EOF' || fail "partial write: meta.json lost the earlier record"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["tables"] == ["fig5/exp_cn_all_a.dat"], m["tables"]
+assert "fig5/sim_a.dat" in m["earlier"]["tables"] and m["earlier"]["meta"]["runs"], m.get("earlier", {}).keys()
+EOF
+ok "update_baselines of some tables keeps the others and their record"
 
 # ---------------------------------------------------------------------------------------------
 step "4. the checker fails on a perturbed dataset"
