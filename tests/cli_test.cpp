@@ -182,7 +182,9 @@ TEST_F(Cli, CnBinsAreFixedByTheParametersNotTheTrajectory) {
   const std::string still = "run --nu 0.35 --e 1 --shear-rate 0 --temperature 2.5 --observe cn " + std::string(kSmall);
   ASSERT_EQ(sh(still + " --out " + file("u.h5")).code, 0);
   const double t_theory = edmd::theory::steady_temperature(0.35, 0.9, edmd::theory::g0_torquato(0.35), 1.0);
-  auto cal = [&](const std::string& f) { return edmd::io::H5Reader(file(f)).attr_double("/observables/cn", "calibration_temperature"); };
+  auto cal = [&](const std::string& f) {
+    return edmd::io::H5Reader(file(f)).attr_double("/observables/cn", "calibration_temperature");
+  };
   auto edges = [&](const std::string& f) { return edmd::io::H5Reader(file(f)).read_doubles("/observables/cn/edges"); };
   EXPECT_DOUBLE_EQ(cal("s1.h5"), t_theory);
   EXPECT_EQ(edges("s1.h5"), edges("s2.h5"));
