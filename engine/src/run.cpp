@@ -266,9 +266,13 @@ void validate(const RunParams& p) {
   }
 }
 
+// The kinetic theory's steady temperature of the run's state point (sheared, e < 1).
+static double theory_temperature(const RunParams& p) {
+  return theory::steady_temperature(p.nu, p.restitution, theory::g0_torquato(p.nu), p.shear_rate);
+}
+
 double initial_temperature(const RunParams& p) {
-  if (p.initial_temperature_from_theory)
-    return theory::steady_temperature(p.nu, p.restitution, theory::g0_torquato(p.nu), p.shear_rate);
+  if (p.initial_temperature_from_theory) return theory_temperature(p);
   return p.initial_temperature.value_or(p.sheared() ? 100.0 : 1.0);
 }
 
@@ -541,10 +545,7 @@ RunOutcome execute_run(const RunParams& p) {
   // The reference temperature scales the c_n bins: fixed by the parameters, so that every seed of
   // a state point bins alike (a run from a file, other than a sheared inelastic one, has no such
   // temperature: its bins are calibrated by its first collisions).
-  const double t_ref = p.sheared() && p.restitution < 1.0
-                           ? theory::steady_temperature(p.nu, p.restitution, theory::g0_torquato(p.nu), p.shear_rate)
-                       : p.from.empty() ? T0
-                                        : 0.0;
+  const double t_ref = p.sheared() && p.restitution < 1.0 ? theory_temperature(p) : p.from.empty() ? T0 : 0.0;
   const ObserverContext ctx{box, n, p.restitution, t_prod0, per_block, dt_sample, t_ref, p.observer_options};
   for (const auto& name : p.observe) extra.push_back(make_observer(name, ctx));
   if (resume && resume->value<Control>("control").phase == Phase::production) {

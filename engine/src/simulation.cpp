@@ -332,7 +332,7 @@ void Simulation::synchronise() {
   }
 }
 
-void Simulation::set_centre(std::uint32_t i) noexcept {
+void Simulation::set_centre(std::uint32_t i, std::uint32_t age) noexcept {
   const Particle& a = p_[i];
   Centre& c = centre_[i];
   c.y = static_cast<float>(a.y);
@@ -341,7 +341,7 @@ void Simulation::set_centre(std::uint32_t i) noexcept {
   // The list's frame tag: lists expire at a frame boundary, frame_lives_ frames after the one
   // they start in (a list made at the instant of a boundary whose re-basing is still pending
   // belongs to the next frame).
-  const std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u)) & 0xFFu;
+  const std::uint32_t tag = (frame_index_ + (now_ >= t_frame_ ? 1u : 0u) - age) & 0xFFu;
   p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
   tag_[i] = static_cast<std::uint8_t>(tag);
 }
@@ -426,19 +426,14 @@ void Simulation::reinitialise() {
   t_frame_ = sheared ? now_ + frame_period_ : kNever;
   grid_.clear();
   for (std::uint32_t i = 0; i < p_.size(); ++i) {
-    set_centre(i);
     // Under shear the first lists start with the spread of ages that later lists have, as if
-    // made 0 .. frame_lives - 1 frames ago (an earlier expiry is always valid): lists laid out
-    // all at once with full lives would be ~3% longer, and would all expire at the same frame
-    // boundary. At the paper's workload the peak engine memory of a fresh start falls from
-    // 199.6 to 197.2 bytes per particle, the steady state's (benchmarks/LOG.md, session 24).
-    // The age follows the caller's index, not the memory order, which a re-ordering changes.
-    if (frame_lives_ > 1) {
-      const std::uint32_t who = id_.empty() ? i : id_[i];
-      const std::uint32_t tag = (frame_index_ - who % frame_lives_) & 0xFFu;
-      p_[i].cell = (p_[i].cell & kCellMask) | (tag << 24);
-      tag_[i] = static_cast<std::uint8_t>(tag);
-    }
+    // made 0 .. frame_lives - 1 frames ago: lists laid out all at once with full lives would be
+    // ~3% longer, and would all expire at the same frame boundary. At the paper's workload the
+    // peak engine memory of a fresh start falls from 199.6 to 197.2 bytes per particle, the
+    // steady state's (benchmarks/LOG.md, session 24). The age follows the caller's index, not
+    // the memory order, which a re-ordering changes.
+    const std::uint32_t who = id_.empty() ? i : id_[i];
+    set_centre(i, frame_lives_ > 1 ? who % frame_lives_ : 0u);
     double x, y, z;
     const std::uint32_t c = centre_cell(i, x, y, z);
     p_[i].cell = (p_[i].cell & ~kCellMask) | c;

@@ -215,8 +215,9 @@ class Simulation {
   }
   // Bring particle i (advanced) into the primary box, moving its centre along (same image).
   void wrap_particle(std::uint32_t i) noexcept;
-  // New centre at i's position (i advanced and in the box), new expiry.
-  void set_centre(std::uint32_t i) noexcept;
+  // New centre at i's position (i advanced and in the box), new expiry: the list's life starts
+  // `age` frames back (0: now; an earlier expiry is always valid).
+  void set_centre(std::uint32_t i, std::uint32_t age = 0) noexcept;
   // End of the life of i's list (kNever without shear): a frame boundary.
   double expiry(std::uint32_t i) const noexcept;
   // Particle::cell holds the shell grid cell (low 24 bits) and the list's frame tag (high 8).
