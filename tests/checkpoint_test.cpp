@@ -57,7 +57,7 @@ TEST(CheckpointFile, RoundTripIsExact) {
 
 TEST(CheckpointFile, RefusesCorruptTruncatedAndForeignFiles) {
   const edmd::test::ScratchDir scratch("edmd_ckpt_test");
-  const auto dir = scratch.path();
+  const auto& dir = scratch.path();
   const auto path = dir / "b.ckpt";
   ckpt::Writer w;
   w.put("v", std::vector<double>(100, 1.5));
@@ -128,7 +128,7 @@ TEST_P(SimulationCheckpoint, LoadedCopyContinuesBitForBit) {
   const Box box{{12.0, 10.0, 14.0}, c.shear};
   Rng rng(7);
   auto p = compress_lubachevsky_stillinger(box, particle_count(box, c.nu), rng, 0.05, nullptr);
-  impose_shear_flow(box, p, c.shear != 0.0 ? 1.0 : 1.0, rng);
+  impose_shear_flow(box, p, 1.0, rng);
   Simulation a(box, std::move(p), DynamicsParams{.restitution = c.e, .tc_time = c.tc});
   if (c.sort_every > 0) a.set_tuning(EngineTuning{.sort_every = c.sort_every});
   a.set_sample_interval(0.037);
@@ -235,6 +235,7 @@ TEST(ObserverCheckpoint, EveryObserverRestoresExactly) {
   };
   ScalarsObserver sa(box, n, sim.time(), per_block);
   std::vector<std::unique_ptr<MeasurementObserver>> oa;
+  oa.reserve(names.size());
   for (const auto& name : names) oa.push_back(make_observer(name, ctx));
   sim.set_sample_interval(dt);
   attach(sim, sa, oa);

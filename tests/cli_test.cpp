@@ -72,7 +72,7 @@ TEST_F(Cli, BadInputIsOneLineNonZeroAndWritesNothing) {
       {"run --nu 0.3 --e 0.9 --shear-rate 0 --temperature theory " + std::string(kSmall), "--temperature theory"},
   };
   for (const auto& [args, what] : cases) {
-    const Result r = sh(args + " --out " + out);
+    const Result r = sh(std::string(args).append(" --out ").append(out));
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_NE(r.out.find(what), std::string::npos) << args << "\n" << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << "\n" << r.out;

@@ -37,7 +37,7 @@ Table parse(const std::string& text) {
   std::istringstream in(text);
   bool data = false;
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("#", 0) == 0) {
+    if (line.rfind('#', 0) == 0) {
       EXPECT_FALSE(data) << "comment after the data: " << line;
       t.comments.push_back(line);
       continue;

@@ -68,7 +68,7 @@ TEST(FuzzRegressions, EveryKeptInputGivesACleanError) {
 
 TEST(FuzzRegressions, TruncatedAndFlippedRunFiles) {
   const edmd::test::ScratchDir scratch("edmd_fuzzreg");
-  const fs::path dir = scratch.path();
+  const fs::path& dir = scratch.path();
   const std::string run = (dir / "run.h5").string();
   const std::string cmd = std::string(EDMD_BINARY) +
                           " run --nu 0.3 --e 0.9 --box 5,5,5 --relax 1 --collisions-per-particle 10 --quiet "
@@ -81,7 +81,7 @@ TEST(FuzzRegressions, TruncatedAndFlippedRunFiles) {
   }
   ASSERT_GT(bytes.size(), 10000u);
   auto write = [&](const std::string& b, int k) {
-    const std::string f = (dir / ("v" + std::to_string(k) + ".h5")).string();
+    std::string f = (dir / ("v" + std::to_string(k) + ".h5")).string();
     std::ofstream(f, std::ios::binary) << b;
     return f;
   };
@@ -93,7 +93,8 @@ TEST(FuzzRegressions, TruncatedAndFlippedRunFiles) {
     std::string b = bytes;
     for (int q = 0; q < 8; ++q) {
       state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-      b[(state >> 33) % b.size()] ^= static_cast<char>(1 + (state >> 20) % 255);
+      auto& c = b[(state >> 33) % b.size()];
+      c = static_cast<char>(static_cast<unsigned char>(c) ^ static_cast<unsigned char>(1 + (state >> 20) % 255));
     }
     check_all_tables(write(b, k++), false);
   }

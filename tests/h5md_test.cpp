@@ -195,7 +195,7 @@ TEST_F(H5mdRoundTrip, ScalarsDoublesIntsStrings) {
   const auto p = dir_ / "run.h5";
   const std::vector<double> d1{0.1, -2.5, 1e-300, 6.02214076e23, std::numeric_limits<double>::denorm_min(), -0.0,
                                std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()};
-  std::vector<double> d2(4 * 3);
+  std::vector<double> d2(std::size_t{4} * 3);
   for (std::size_t i = 0; i < d2.size(); ++i) d2[i] = std::sqrt(static_cast<double>(i) + 0.5);
   const std::vector<std::int64_t> i1{0, -1, std::numeric_limits<std::int64_t>::min(),
                                      std::numeric_limits<std::int64_t>::max(), 42};
@@ -305,7 +305,7 @@ TEST_F(H5mdRoundTrip, TimeSeries) {
   const std::vector<std::int64_t> step{0, 10, 20, 30};
   const std::vector<double> time{0.0, 0.125, 0.25, 0.375};
   const std::vector<double> temp{1.0, 0.9, 0.81, 0.729};
-  std::vector<double> stress(4 * 6);
+  std::vector<double> stress(std::size_t{4} * 6);
   for (std::size_t i = 0; i < stress.size(); ++i) stress[i] = 0.01 * static_cast<double>(i);
   {
     H5Writer w(p);
@@ -747,7 +747,7 @@ TEST_F(H5mdReaderErrors, MovedFromReaderThrows) {
   H5Reader a(p);
   H5Reader b(std::move(a));
   EXPECT_EQ(b.read_scalar("/parameters/value"), 1.0);
-  EXPECT_THROW(a.read_scalar("/parameters/value"), IoError);  // NOLINT(bugprone-use-after-move)
+  EXPECT_THROW(a.read_scalar("/parameters/value"), IoError);  // NOLINT(bugprone-use-after-move,clang-analyzer-cplusplus.Move): the moved-from state is what is tested
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {
   const auto fflat = r0.get<std::uint32_t>("nl/free");
   const auto live = r0.value<std::uint64_t>("nl/live");
   ASSERT_FALSE(fflat.empty());
-  auto payload = [&](std::vector<std::uint32_t> p, std::vector<std::uint32_t> h, std::uint64_t l) {
+  auto payload = [&](const std::vector<std::uint32_t>& p, const std::vector<std::uint32_t>& h, std::uint64_t l) {
     ckpt::Writer w;
     w.put("nl/pool", p);
     w.put("nl/head", h);
@@ -115,9 +115,9 @@ TEST(NeighbourTable, CheckpointOfATableThatDoesNotTileThePoolIsRefused) {
   NeighbourTable u;
   u.load(ckpt::Reader(payload(pool, head, live), "valid"), "nl/", 6);
   for (std::uint32_t q = 0; q < 6; ++q) EXPECT_EQ(list_of(u, q), list_of(t, q));
-  auto refused = [&](std::vector<std::uint32_t> p, std::vector<std::uint32_t> h, std::uint64_t l) {
+  auto refused = [&](const std::vector<std::uint32_t>& p, const std::vector<std::uint32_t>& h, std::uint64_t l) {
     NeighbourTable v;
-    EXPECT_THROW(v.load(ckpt::Reader(payload(std::move(p), std::move(h), l), "tampered"), "nl/", 6), IoError);
+    EXPECT_THROW(v.load(ckpt::Reader(payload(p, h, l), "tampered"), "nl/", 6), IoError);
   };
   {
     auto h = head;
@@ -690,7 +690,7 @@ void expect_same_events(const std::vector<Collision>& a, const std::vector<Colli
 
 TEST(Engine, BitIdenticalTrajectoryForTheSameInput) {
   Rng rng(8);
-  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 27, 0.45, 1.0);
   auto p = test::fcc(box, 3, rng);
   test::thermalise(box, p, 1.0, rng);
   const auto a = run_events(box, p, 0.8, 20000), b = run_events(box, p, 0.8, 20000);
@@ -713,7 +713,7 @@ TEST(Engine, PrefetchHookNamesEachCollidingPairFirst) {
     }
   };
   Rng rng(10);
-  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 27, 0.45, 1.0);
   auto p = test::fcc(box, 3, rng);
   test::thermalise(box, p, 1.0, rng);
   Simulation sim(box, p, DynamicsParams{.restitution = 0.9});
@@ -731,7 +731,7 @@ TEST(Engine, PrefetchHookNamesEachCollidingPairFirst) {
 // The lookahead only prefetches: the same collisions bit for bit with it off, one and two deep.
 TEST(Engine, LookaheadChangesNoBit) {
   Rng rng(12);
-  const Box box = test::cubic_box(4 * 125, 0.45, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 125, 0.45, 1.0);
   auto p = test::fcc(box, 5, rng);
   test::thermalise(box, p, 1.0, rng);
   const EngineTuning off{.lookahead = 0}, on{.lookahead = 1}, deep{.lookahead = 2};
@@ -747,7 +747,7 @@ TEST(Engine, LookaheadChangesNoBit) {
 // rebuilds at one instant, reported as an inelastic collapse, at the first boundary).
 TEST(Engine, SingleFrameListsSurviveBoundariesAtSampleTimes) {
   Rng rng(14);
-  const Box box = test::cubic_box(4 * 125, 0.50, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 125, 0.50, 1.0);
   auto p = test::fcc(box, 5, rng);
   test::thermalise(box, p, 1.0, rng);
   Simulation sim(box, p, DynamicsParams{.restitution = 0.92});
@@ -765,7 +765,7 @@ TEST(Engine, SingleFrameListsSurviveBoundariesAtSampleTimes) {
 TEST(Engine, ListsStaySymmetricWithoutSelfAndHoldEveryTouchingPair) {
   for (const double rate : {0.0, 1.0}) {
     Rng rng(16);
-    const Box box = test::cubic_box(4 * 125, 0.50, rate);
+    const Box box = test::cubic_box(std::size_t{4} * 125, 0.50, rate);
     auto p = test::fcc(box, 5, rng);
     test::thermalise(box, p, 1.0, rng);
     Simulation sim(box, p, DynamicsParams{.restitution = 0.8});
@@ -809,7 +809,7 @@ TEST(Engine, TuningChangesNothingButRoundOff) {
   // Different skins, lifetimes and cells give different event orders of the lists, never a
   // different collision: the first collisions agree (hard spheres amplify round-off later).
   Rng rng(9);
-  const Box box = test::cubic_box(4 * 27, 0.45, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 27, 0.45, 1.0);
   auto p = test::fcc(box, 3, rng);
   test::thermalise(box, p, 1.0, rng);
   const auto ref = run_events(box, p, 0.9, 300);
@@ -852,7 +852,7 @@ TEST(Engine, OverlappingPairCollidesAtOnceIfApproachingAndIsLeftAloneIfReceding)
 
 TEST(Engine, SynchronisedParticlesAreInTheBoxWithStableIndices) {
   Rng rng(10);
-  const Box box = test::cubic_box(4 * 27, 0.40, 2.0);
+  const Box box = test::cubic_box(std::size_t{4} * 27, 0.40, 2.0);
   auto p = test::fcc(box, 3, rng);
   test::thermalise(box, p, 1.0, rng);
   Simulation sim(box, p, DynamicsParams{.restitution = 0.9});
@@ -883,7 +883,7 @@ TEST(Engine, SynchronisedParticlesAreInTheBoxWithStableIndices) {
 
 TEST(Engine, CellListForObserversHoldsEveryParticleInItsCell) {
   Rng rng(11);
-  const Box box = test::cubic_box(4 * 64, 0.40, 1.0);
+  const Box box = test::cubic_box(std::size_t{4} * 64, 0.40, 1.0);
   auto p = test::fcc(box, 4, rng);
   test::thermalise(box, p, 1.0, rng);
   Simulation sim(box, p, DynamicsParams{.restitution = 0.9});

@@ -197,6 +197,7 @@ TEST(PairSearch, RdfAndCorrMatchBruteForceAcrossTheShearedBoundary) {
   Rng rng(7);
   for (double delta : {0.0, 3.7, 8.95}) {
     std::vector<Particle> p;
+    p.reserve(3000);
     for (int i = 0; i < 3000; ++i)
       p.push_back(at(box, 9.0 * rng.uniform(), 8.5 * rng.uniform(), 11.0 * (rng.uniform() - 0.5), rng.normal(),
                      rng.normal(), rng.normal()));
@@ -503,7 +504,8 @@ TEST(Cn, SlotLineMasksAndSweepMatchTheScalarReference) {
                              ? static_cast<double>(l.t[s0]) + memory
                              : 0.5 * rng.uniform() + (trial % 7 == 0 ? 0.0 : 0.25);
     ASSERT_EQ(CnObserver::sweep_line(v, shift, memory), CnObserver::sweep_line_reference(r, shift, memory)) << trial;
-    ASSERT_EQ(std::memcmp(&v, &r, sizeof v), 0) << trial;
+    // Bit for bit, floats included (-inf, -0): member comparison would call -0 == +0 equal.
+    ASSERT_EQ(std::memcmp(&v, &r, sizeof v), 0) << trial;  // NOLINT(bugprone-suspicious-memory-comparison)
   }
   EXPECT_GT(boundary, 10000);
   // The masks mean what they say on one hand-made line.

@@ -36,7 +36,7 @@ TEST_P(ReferenceEngineTest, SameCollisionSequence) {
   const std::size_t n = k.fcc_m ? 4 * static_cast<std::size_t>(k.fcc_m * k.fcc_m * k.fcc_m) : k.n;
   const Box box = k.box_edge > 0 ? Box{{k.box_edge, k.box_edge, k.box_edge}, k.shear} : test::cubic_box(n, k.nu, k.shear);
   auto p = k.fcc_m ? test::fcc(box, k.fcc_m, rng) : test::random_insertion(box, n, rng);
-  test::thermalise(box, p, k.shear != 0.0 ? 1.0 : 1.0, rng);
+  test::thermalise(box, p, 1.0, rng);
 
   // Hard-sphere dynamics is chaotic: round-off differences between two correct engines grow by a
   // factor ~(1 + 2 l/sigma) per collision, so independent runs drift apart after a few hundred
