@@ -27,7 +27,7 @@ do for [FMT in "pdf png"] {
   set logscale y
   set format y "10^{%T}"
   set xrange [0:0.65]
-  set key top left maxrows 3 width -1 font F7
+  set key top left maxrows words(ELIST) width -1 font F7
   set title "(a)"
   set ylabel "Γ ".U_GAMMA
   plot for [e in ELIST] S(e) u (column(cnu)):(column(cg)):(column(cge)) w yerrorbars \

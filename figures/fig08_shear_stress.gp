@@ -19,7 +19,7 @@ do for [FMT in "pdf png"] {
   set logscale y
   set format y "10^{%T}"
   set xrange [0:0.65]
-  set key top left maxrows 3 width -2
+  set key top left maxrows words(ELIST) width 0
   plot for [e in ELIST] S(e) u (column(cnu)):(column(cv)):(column(ce)) w yerrorbars \
          pt pt_sim(e + 0) ps PS lc rgb lc_e(e + 0) t sprintf("e = %s", e), \
        for [e in ELIST] K(e) u (column(knu)):(column(kv)) w lp dt 2 \

@@ -11,7 +11,11 @@ Tolerance rule, per table kind (file-name prefix):
   ktgrid_*       deterministic (kinetic-theory grid): every column to exact_r.
   kt_*           theory at measured state points (no errors): to derived_r, or not compared
                  when derived_r is not given (its measured inputs are compared elsewhere).
-Rows are matched by their key columns; a missing or extra row, table or column is a failure.
+Rows are matched by their key columns; a row or table of the baseline that the dataset lacks, or
+a column that differs, is a failure. A row or table that only the dataset has (a state point or
+an e added to the configuration) is new: listed in the verdict as not checked, not a failure, so
+that adding a state point keeps every point of the baseline checked without failing on the new
+one (`snakemake update_baselines` records it).
 Exception: the c_n histograms (exp_cn_*) have bins scaled by a calibration temperature. edmd
 fixes it by the run's parameters (the workflow's runs: the same edges for every trajectory of a
 state point), but a run from a file, or one made with cn.temperature=0 or by an older edmd,
@@ -115,7 +119,7 @@ def main():
     a = ap.parse_args()
 
     fig = a.figure
-    failures, skipped, stat_points, exact_points = [], [], [], []
+    failures, skipped, new, stat_points, exact_points = [], [], [], [], []
     if not os.path.isdir(a.baseline):
         failures.append(f"{fig}: no baseline directory {a.baseline} (write one from a complete run "
                         "with `snakemake update_baselines`)")
@@ -127,7 +131,7 @@ def main():
         kind = kind_of(name)
         bpath = os.path.join(a.baseline, name)
         if not os.path.exists(bpath):
-            failures.append(f"{fig}: {name}: no baseline table {bpath}")
+            new.append(f"{name}: a table without a baseline (new in the configuration)")
             continue
         try:
             t = read_table(os.path.join(a.data, name))
@@ -158,7 +162,7 @@ def main():
         for k in sorted(set(brows) - set(rows)):
             failures.append(f"{fig}: {name}: point {key_text(t, k)} of the baseline is missing")
         for k in sorted(set(rows) - set(brows)):
-            failures.append(f"{fig}: {name}: point {key_text(t, k)} is not in the baseline")
+            new.append(f"{name}: point {key_text(t, k)} without a baseline (new in the configuration)")
         idx = {c: i for i, c in enumerate(t.columns)}
         for k in sorted(set(rows) & set(brows)):
             r, r0 = rows[k], brows[k]
@@ -218,14 +222,17 @@ def main():
         "n_failures": len(failures),
         "failures": failures[:MAX_LISTED],
         "skipped": skipped,
+        "new": new[:MAX_LISTED] + ([f"... and {len(new) - MAX_LISTED} more"] if len(new) > MAX_LISTED else []),
+        "n_new": len(new),
         "baseline": a.baseline,
     }
     if len(failures) > MAX_LISTED:
         verdict["failures"].append(f"... and {len(failures) - MAX_LISTED} more")
     write_atomic(a.out, json.dumps(verdict, indent=1) + "\n")
     status = "passed" if not failures else f"FAILED ({len(failures)} failures)"
+    extra = f"; {len(new)} new rows or tables without a baseline, not checked" if new else ""
     print(f"check {fig}: {status}; {n} measured points (k_eff = {k_eff:.2f}), "
-          f"{len(exact_points)} exact values", file=sys.stderr)
+          f"{len(exact_points)} exact values{extra}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -21,8 +21,12 @@ def main():
         with open(path) as f:
             v = json.load(f)
         state = "passed" if v["passed"] else f"FAILED ({v['n_failures']} failures)"
+        fresh = v.get("n_new", 0)
         lines.append(f"{v['figure']}: {state}; {v['measured_points']} measured points, "
-                     f"k_eff = {v['k_eff']:.2f}, r = {v['r']:g}; baseline {v['baseline']}")
+                     f"k_eff = {v['k_eff']:.2f}, r = {v['r']:g}; baseline {v['baseline']}"
+                     + (f"; {fresh} new rows or tables without a baseline, not checked" if fresh else ""))
+        for msg in v.get("new", []):
+            print(f"check: not checked, no baseline: {v['figure']}: {msg}", file=sys.stderr)
         if not v["passed"]:
             failed += 1
             for msg in v["failures"]:

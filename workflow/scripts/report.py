@@ -99,6 +99,11 @@ def check_text(v):
              f"r = {v['r']:g}):\n\n{lines}{more}")
     if v.get("skipped"):
         s += "\n\n" + "\n".join(f"- not compared: {x}" for x in v["skipped"])
+    if v.get("new"):
+        s += ("\n\nNot checked, no baseline (new in the configuration; `snakemake update_baselines` "
+              "records them):\n\n" + "\n".join(f"- {x}" for x in v["new"][:30]))
+        if v.get("n_new", 0) > 30:
+            s += f"\n- ... ({v['n_new'] - 30} more)"
     return s
 
 

@@ -6,7 +6,9 @@
 #   3. update_baselines writes baseline tables equal to the data, with meta.json (into a scratch
 #      directory, not over the committed baselines)
 #   4. the checker: a perturbed dataset makes `snakemake check` fail with a message naming the
-#      figure, the point, both values and the allowed gap; restoring it makes the check pass
+#      figure, the point, both values and the allowed gap; restoring it makes the check pass; a
+#      row without a baseline (a state point added to the configuration) is reported as not
+#      checked while the other points are checked, and a baseline row missing is a failure
 #   5. re-running with nothing changed does no work
 #   6. changing one state point in the config reruns only what depends on it (dry run)
 #   7. deleting one figure reruns only its plot
@@ -188,6 +190,45 @@ ok "perturbed dataset: snakemake check fails, naming figure, point, both values 
 cp "$T/saved.dat" "$D"            # restored content, new time: its dependents are redone
 "${SMK[@]}" check > "$T/restored.log" 2>&1 || { tail -20 "$T/restored.log" >&2; fail "check after restoring"; }
 ok "restored dataset: snakemake check passes"
+# A state point added to the configuration: its row has no baseline. It is reported as not
+# checked and the other points are still checked; a point of the baseline that the dataset
+# lacks is a failure.
+edit_rows() {  # edit_rows FILE add|drop: a copy of the last row at a new nu, or the first row dropped
+  python3 - "$1" "$2" <<'EOF'
+import sys
+path, what = sys.argv[1], sys.argv[2]
+lines = open(path).read().splitlines()
+hdr = [l for l in lines if l.startswith("#")][-1].lstrip("#").split()
+rows = [k for k, l in enumerate(lines) if not l.startswith("#")]
+if what == "add":
+    f = lines[rows[-1]].split()
+    f[hdr.index("nu")] = "0.4321"
+    lines.append(" ".join(f))
+else:
+    del lines[rows[0]]
+open(path, "w").write("\n".join(lines) + "\n")
+EOF
+}
+edit_rows "$D" add
+"${SMK[@]}" check > "$T/added.log" 2>&1 || { tail -20 "$T/added.log" >&2; fail "check with a new state point"; }
+grep -q "check: not checked, no baseline: fig3: sim_e0.92.dat: point nu=0.4321 without a baseline" "$T/added.log" \
+  || { cat "$T/added.log" >&2; fail "the new point is not reported"; }
+python3 - "$R/check/fig3.json" <<'EOF' || fail "verdict of a dataset with a new point"
+import json, sys
+v = json.load(open(sys.argv[1]))
+assert v["passed"] and v["n_new"] == 1 and "nu=0.4321" in v["new"][0], v
+assert v["measured_points"] > 0, v
+EOF
+grep -q "nu=0.4321 without a baseline" "$R/report/report.md" || fail "the report does not list the new point"
+ok "a state point without a baseline: reported as not checked (gate, verdict, report), the others checked"
+cp "$T/saved.dat" "$D"
+edit_rows "$D" drop
+if "${SMK[@]}" check > "$T/dropped.log" 2>&1; then fail "check passed with a baseline point missing"; fi
+grep -q "CHECK FAILED fig3: sim_e0.92.dat: point nu=[0-9.]* of the baseline is missing" "$T/dropped.log" \
+  || { cat "$T/dropped.log" >&2; fail "failure message of a missing point"; }
+ok "a baseline point missing from the dataset: snakemake check fails, naming it"
+cp "$T/saved.dat" "$D"
+"${SMK[@]}" check > "$T/restored2.log" 2>&1 || { tail -20 "$T/restored2.log" >&2; fail "check after restoring"; }
 "${SMK[@]}" > "$T/after_restore.log" 2>&1 || fail "workflow after restoring"
 
 # ---------------------------------------------------------------------------------------------
