@@ -4,7 +4,7 @@
 # of tests/.clang-tidy, then cppcheck (suppressions with reasons: .cppcheck-suppressions) over
 # engine/. Exits non-zero on any warning of either.
 #   scripts/lint.sh                  (uses 2 jobs; EDMD_LINT_JOBS overrides)
-#   scripts/lint.sh --cppcheck-only  (seconds; what CI runs, clang-tidy takes ~10 min on 2 cores)
+#   scripts/lint.sh --cppcheck-only  (seconds; what CI runs, clang-tidy takes ~11 min on 2 cores)
 set -euo pipefail
 tidy=1
 if [ "${1:-}" = --cppcheck-only ]; then tidy=0; fi
