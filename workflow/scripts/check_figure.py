@@ -18,12 +18,12 @@ that adding a state point keeps every point of the baseline checked without fail
 one (`snakemake update_baselines` records it).
 Exception: the c_n histograms (exp_cn_*) have bins scaled by a calibration temperature. edmd
 fixes it by the run's parameters (the workflow's runs: the same edges for every trajectory of a
-state point), but a run from a file, or one made with cn.temperature=0 or by an older edmd,
-calibrates by its own first collisions, and then the edges move with the trajectory. When the
-edges agree, P is compared bin by bin, each bin with its own batch-means error. When they
-differ, both histograms are integrated over the same coarse intervals (groups of --rebin
-baseline bins, a density taken as uniform within a bin) over the range that both cover (their
-c_max moves too), and the probabilities of these intervals are compared by the rule above with
+state point), but an unsheared or elastic run from a file, or one made with cn.temperature=0 or
+by an older edmd, calibrates by its own first collisions, and then the edges move with the
+trajectory. When the edges agree, P is compared bin by bin, each bin with its own batch-means
+error. When they differ, both histograms are integrated over the same coarse intervals (groups
+of --rebin baseline bins, a density taken as uniform within a bin) over the range that both
+cover (their c_max moves too), and the probabilities of these intervals are compared by the rule above with
 the errors of their bins added linearly: the fluctuations of neighbouring bins are correlated
 (a fluctuation of the temperature lifts a whole tail at once), so the error of a sum cannot be
 had from the bins' errors alone, and their sum is its upper bound (adding in quadrature, which

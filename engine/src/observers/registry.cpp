@@ -45,8 +45,8 @@ const std::vector<ObserverParameter>& observer_parameters() {
       {"cn.bin_width", "bin width in units of sqrt(T_cal) (default 0.02)"},
       {"cn.temperature",
        "T_cal, the temperature that scales the bins (default: the run's reference temperature, fixed by its "
-       "parameters: the kinetic theory's steady T of a sheared inelastic run, else the initial temperature; 0, or a "
-       "run from a file: <c_n^2>/4 of the first 4096 production collisions)"},
+       "parameters: the kinetic theory's steady T of a sheared inelastic run, else the initial temperature; 0, or an "
+       "unsheared or elastic run from a file: <c_n^2>/4 of the first 4096 production collisions)"},
       {"cn.memory", "pair memory of P_interval in units of 1/gammadot (default 1)"},
       {"rdf.r_max", "largest r in sigma (default 4)"},
       {"rdf.fine_bin", "bin width near contact in sigma (default 0.001)"},
